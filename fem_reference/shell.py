@@ -273,8 +273,8 @@ def facet_frames(vertices, triangles, flat=None):
     return np.stack([e1, e2, n], axis=1), 0.5 * dbl
 
 
-def _morley_curvature_operator(P):
-    """Constant-curvature operator of the Morley triangle.
+def _morley_basis(P):
+    """Inverse degree-of-freedom matrix of the Morley triangle.
 
     Parameters
     ----------
@@ -283,17 +283,22 @@ def _morley_curvature_operator(P):
 
     Returns
     -------
-    ndarray, shape (m, 3, 6)
-        ``B`` with ``(w_xx, w_yy, 2 w_xy) = B @ [w1, w2, w3, s1, s2, s3]``,
+    Ginv : ndarray, shape (m, 6, 6)
+        Monomial coefficients ``c = Ginv @ [w1, w2, w3, s1, s2, s3]`` of
+        ``w = sum_j c_j m_j(xi, eta)``, ``m = (1, xi, eta, xi^2, xi eta, eta^2)``,
         ``s_k`` the outward normal slope at the midpoint of edge ``k -> k+1``.
+    cen : ndarray, shape (m, 2)
+        Centroids (origin of xi, eta).
+    h : ndarray, shape (m,)
+        Scale ``sqrt(2 A)``: ``(xi, eta) = (x - cen) / h``.
     """
     m = P.shape[0]
-    cen = P.mean(axis=1, keepdims=True)
+    cen = P.mean(axis=1)
     e0 = P[:, 1] - P[:, 0]
     e2 = P[:, 2] - P[:, 0]
     area = 0.5 * (e0[:, 0] * e2[:, 1] - e0[:, 1] * e2[:, 0])
     h = np.sqrt(2.0 * area)
-    Z = (P - cen) / h[:, None, None]  # scaled coordinates xi, eta
+    Z = (P - cen[:, None, :]) / h[:, None, None]  # scaled coordinates xi, eta
     G = np.zeros((m, 6, 6))
     xi, eta = Z[..., 0], Z[..., 1]
     G[:, :3, 0] = 1.0
@@ -314,11 +319,28 @@ def _morley_curvature_operator(P):
             [np.zeros(m), nx, ny, 2 * mx * nx, my * nx + mx * ny, 2 * my * ny], axis=1
         )
         G[:, 3 + k] = row / h[:, None]
+    return np.linalg.inv(G), cen, h
+
+
+def _morley_curvature_operator(P):
+    """Constant-curvature operator of the Morley triangle.
+
+    Parameters
+    ----------
+    P : ndarray, shape (m, 3, 2)
+        Vertex coordinates in each facet's frame, counter-clockwise.
+
+    Returns
+    -------
+    ndarray, shape (m, 3, 6)
+        ``B`` with ``(w_xx, w_yy, 2 w_xy) = B @ [w1, w2, w3, s1, s2, s3]``,
+        ``s_k`` the outward normal slope at the midpoint of edge ``k -> k+1``.
+    """
+    Ginv, _, h = _morley_basis(P)
     H = np.zeros((3, 6))
     H[0, 3] = 2.0  # w_xx = 2 c_3 / h^2
     H[1, 5] = 2.0  # w_yy = 2 c_5 / h^2
     H[2, 4] = 2.0  # 2 w_xy = 2 c_4 / h^2
-    Ginv = np.linalg.inv(G)
     return np.einsum("ij,mjk->mik", H, Ginv) / (h**2)[:, None, None]
 
 
@@ -579,6 +601,7 @@ class FacetShell:
         P = np.einsum("mvk,mjk->mvj", rel, F[:, :2])  # local 2D coordinates
         self._Bm = _cst_strain_operator(P)
         self._Bb = _morley_curvature_operator(P)
+        self._P = P  # (m, 3, 2) vertex coordinates in the facet frames (for fem_reference.loads)
         C = mat.plane_stress()
         Db = mat.D * C * (1.0 - mat.nu**2) / mat.E  # D [[1, nu, 0], [nu, 1, 0], [0, 0, (1-nu)/2]]
         # transformation from the 12 element unknowns (3 x 3 translations, 3
@@ -679,6 +702,9 @@ class FacetShell:
         prescribed=None,
         fixed_rotations=None,
         rotation_values=None,
+        *,
+        load_vector=None,
+        supports=(),
     ) -> ShellResult:
         """Solve the linear static problem.
 
@@ -696,18 +722,30 @@ class FacetShell:
             are held.
         rotation_values : ndarray, shape (k,), optional
             Their prescribed rotations [rad] (default zero).
+        load_vector : ndarray, shape (n_dofs,), optional
+            Further loads on all unknowns, e.g. the consistent loads of
+            pressure, gravity or line loads from :mod:`fem_reference.loads`
+            [N on translations, N m on rotations]; added to ``loads``.
+        supports : sequence, optional
+            Constraints from :mod:`fem_reference.constraints` (node supports in
+            any direction, symmetry planes, radial supports, rotation holds and
+            multi-point constraints), possibly nested; they combine with
+            ``fixed`` and ``fixed_rotations``.
 
         Returns
         -------
         ShellResult
+            ``reactions`` include the forces of every support and constraint.
 
         Raises
         ------
         BoundaryConditionError
-            Wrong shapes or edges that do not exist.
+            Wrong shapes, edges that do not exist, contradictory supports.
         SingularSystemError
             The supports leave a rigid motion or mechanism free.
         """
+        from . import constraints as cons
+
         n = self.n_nodes
         f = np.zeros(self.n_dofs)
         if loads is not None:
@@ -715,13 +753,21 @@ class FacetShell:
             if Fl.shape != (n, 3) or not np.all(np.isfinite(Fl)):
                 raise BoundaryConditionError(f"loads must be finite with shape ({n}, 3), got {Fl.shape}")
             f[: 3 * n] = Fl.ravel()
+        if load_vector is not None:
+            lv = np.asarray(load_vector, dtype=float)
+            if lv.shape != (self.n_dofs,) or not np.all(np.isfinite(lv)):
+                raise BoundaryConditionError(
+                    f"load_vector must be finite with shape ({self.n_dofs},), got {lv.shape}"
+                )
+            f = f + lv
         x = np.zeros(self.n_dofs)
-        D = []
+        Dt = np.zeros(0, dtype=np.int64)  # held translations
+        Dr = []  # held rotations
         if fixed is not None:
             M = np.asarray(fixed, dtype=bool)
             if M.shape != (n, 3):
                 raise BoundaryConditionError(f"fixed must have shape ({n}, 3), got {M.shape}")
-            D.append(np.flatnonzero(M.ravel()))
+            Dt = np.flatnonzero(M.ravel())
             if prescribed is not None:
                 V = np.asarray(prescribed, dtype=float)
                 if V.shape != (n, 3) or not np.all(np.isfinite(V)):
@@ -731,9 +777,12 @@ class FacetShell:
                 x[: 3 * n] = np.where(M, V, 0.0).ravel()
         elif prescribed is not None:
             raise BoundaryConditionError("prescribed displacements given without a fixed mask")
-        if fixed_rotations is not None:
-            e = self._edge_index(fixed_rotations, "fixed rotation edge")
-            vals = np.zeros(e.size) if rotation_values is None else np.asarray(rotation_values, float)
+        extra = cons.flatten(supports)
+        rot_holds = [(fixed_rotations, rotation_values)] if fixed_rotations is not None else []
+        rot_holds += [(c.edges, c.values) for c in extra if isinstance(c, cons.RotationConstraint)]
+        for edges_k, values_k in rot_holds:
+            e = self._edge_index(edges_k, "fixed rotation edge")
+            vals = np.zeros(e.size) if values_k is None else np.asarray(values_k, float)
             if vals.shape != (e.size,):
                 raise BoundaryConditionError(
                     f"rotation_values must have shape ({e.size},), got {vals.shape}"
@@ -741,14 +790,23 @@ class FacetShell:
             lookup = np.full(self.edges.shape[0], np.nan)
             lookup[e] = vals
             sel = np.flatnonzero(np.isin(self.rotation_edge, e))
-            D.append(3 * n + sel)
+            Dr.append(3 * n + sel)
             x[3 * n + sel] = lookup[self.rotation_edge[sel]]
-        D = np.concatenate(D) if D else np.zeros(0, dtype=np.int64)
+        Dr = np.concatenate(Dr) if Dr else np.zeros(0, dtype=np.int64)
         rigid = np.stack(
             [self.rigid_motion(c, w, centre=self.vertices.mean(axis=0))
              for c, w in zip(np.eye(6)[:, :3], np.eye(6)[:, 3:])], axis=1
         )
-        u = solve_supported(self._K, f, D, x, rigid, f"facet shell ({self.n_facets} facets)")
+        what = f"facet shell ({self.n_facets} facets)"
+        nodal = [c for c in extra if isinstance(c, cons.NodeConstraint)]
+        mpcs = [c for c in extra if isinstance(c, cons.LinearConstraint)]
+        if not nodal and not mpcs:
+            u = solve_supported(self._K, f, np.concatenate([Dt, Dr]), x, rigid, what)
+            return self.result(u, f)
+        if Dt.size:  # the fixed mask as supports along the global axes
+            nodal.append(cons.NodeConstraint(Dt // 3, np.eye(3)[Dt % 3], x[Dt]))
+        Q, held = cons.node_frames(n, nodal, what)
+        u = cons.solve_transformed(self._K, f, Q, held, Dr, x[Dr], mpcs, rigid, what)
         return self.result(u, f)
 
     def result(self, u, f=None) -> ShellResult:
