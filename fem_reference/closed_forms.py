@@ -6,6 +6,12 @@
   the clamped circular plate.
 * Plane stress: Kirsch's infinite plate with a circular hole, and Peterson's
   finite-width stress concentration factor (fit to Howland 1930).
+* Shells: the membrane state of a sphere under internal pressure, the
+  edge-zone (beam on elastic foundation) solution of a long pressurised
+  cylinder with a radially held, free-to-rotate end, and the Scordelis-Lo
+  roof reference of MacNeal & Harder (1985).
+* Plane stress: Lame's thick cylinder (and the hole in an infinite plate
+  under internal pressure).
 * Large deflection: the axisymmetric von Karman equations of a clamped,
   immovable circular plate under uniform pressure, solved as a boundary
   value problem with :func:`scipy.integrate.solve_bvp` (independent of any
@@ -34,6 +40,10 @@ __all__ = [
     "kirsch_stress",
     "peterson_kt_gross",
     "von_karman_circular_clamped",
+    "SCORDELIS_LO",
+    "sphere_pressure_membrane",
+    "cylinder_pressure_hinged_end",
+    "lame_cylinder",
 ]
 
 
@@ -414,3 +424,103 @@ def von_karman_circular_clamped(a, E, nu, t, q, n_nodes=101, tol=1e-9):
         "linear_center": clamped_circular_uniform_center(a, q, D),
         "eps_center": float(U[0]),
     }
+
+
+#: Scordelis-Lo roof (MacNeal & Harder, "A proposed standard set of problems to
+#: test finite element accuracy", Finite Elem. Anal. Des. 1 (1985) 3-20, Fig. 4):
+#: cylindrical roof, radius 25, length 50, half angle 40 deg, thickness 0.25,
+#: E = 4.32e8, nu = 0, self-weight 90 per unit area, ends on rigid diaphragms
+#: (displacements in the end planes held), long edges free.  ``w_ref`` is the
+#: vertical displacement at the midpoint of a free edge that MacNeal & Harder
+#: normalise with (0.3024; the deep-shell value of Scordelis & Lo is 0.3086).
+SCORDELIS_LO = {
+    "radius": 25.0,
+    "length": 50.0,
+    "half_angle": float(np.deg2rad(40.0)),
+    "t": 0.25,
+    "E": 4.32e8,
+    "nu": 0.0,
+    "weight": 90.0,
+    "w_ref": 0.3024,
+}
+
+
+def sphere_pressure_membrane(R, t, E, nu, p):
+    """Membrane state of a thin sphere under internal pressure p.
+
+    Timoshenko & Woinowsky-Krieger (1959), ch. 14 (deformation of shells
+    without bending; the sphere under uniform internal pressure): hoop and meridional stress resultants N = p R / 2 (stress
+    p R / (2 t)), strain (1 - nu) p R / (2 E t), radial displacement
+
+        delta = (1 - nu) p R^2 / (2 E t).
+
+    Returns
+    -------
+    dict
+        ``stress`` [Pa], ``strain`` [-], ``radial_displacement`` [m].
+    """
+    s = p * R / (2.0 * t)
+    return {"stress": s, "strain": (1.0 - nu) * s / E, "radial_displacement": (1.0 - nu) * s * R / E}
+
+
+def cylinder_pressure_hinged_end(x, R, t, E, nu, p):
+    """Radial displacement of a long cylinder under internal pressure, end x = 0 held radially.
+
+    No axial force (open, free far end), the end ring held against radial
+    displacement but free to rotate (a hinged edge).  The membrane solution
+    delta_0 = p R^2 / (E t) is corrected by the edge zone of the cylinder's
+    beam-on-elastic-foundation equation D w'''' + (E t / R^2) w = p
+    (Timoshenko & Woinowsky-Krieger 1959, ch. 15, §114, a circular cylindrical
+    shell loaded symmetrically with respect to its axis): with
+    beta^4 = 3 (1 - nu^2) / (R^2 t^2), w(0) = 0, w''(0) = 0 and bounded w,
+
+        w(x) = delta_0 (1 - exp(-beta x) cos(beta x)).
+
+    Valid for beta L >> 1 (the far end at x = L unaffected).
+
+    Parameters
+    ----------
+    x : array_like
+        Distance from the held end [m].
+    R, t, E, nu, p : float
+
+    Returns
+    -------
+    ndarray, shape of x
+        Outward radial displacement [m].
+    """
+    beta = (3.0 * (1.0 - nu**2)) ** 0.25 / np.sqrt(R * t)
+    x = np.asarray(x, dtype=float)
+    return p * R**2 / (E * t) * (1.0 - np.exp(-beta * x) * np.cos(beta * x))
+
+
+def lame_cylinder(r, a, b, E, nu, p_in, p_out=0.0):
+    """Lame's thick cylinder (annulus a <= r <= b) in plane stress.
+
+    Timoshenko & Goodier, *Theory of Elasticity*, 3rd ed. (1970), §28:
+    sigma_r = A - B / r^2, sigma_t = A + B / r^2 with
+    A = (p_in a^2 - p_out b^2) / (b^2 - a^2), B = (p_in - p_out) a^2 b^2 / (b^2 - a^2),
+    and u_r = r [(1 - nu) A + (1 + nu) B / r^2] / E.  ``b = inf`` gives the
+    hole in an infinite plate (A = -p_out, B = (p_in - p_out) a^2).
+
+    Parameters
+    ----------
+    r : array_like
+        Radii [m].
+    a, b : float
+        Inner and outer radius (b may be inf) [m].
+    E, nu : float
+    p_in, p_out : float
+        Inner and outer pressure [Pa].
+
+    Returns
+    -------
+    sigma_r, sigma_t, u_r : ndarray, shape of r
+    """
+    r = np.asarray(r, dtype=float)
+    if np.isinf(b):
+        A, B = -p_out, (p_in - p_out) * a**2
+    else:
+        A = (p_in * a**2 - p_out * b**2) / (b**2 - a**2)
+        B = (p_in - p_out) * a**2 * b**2 / (b**2 - a**2)
+    return A - B / r**2, A + B / r**2, r * ((1.0 - nu) * A + (1.0 + nu) * B / r**2) / E
