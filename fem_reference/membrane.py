@@ -9,10 +9,16 @@ parameters, not a stress map), with eps the small strain tensor:
 Weak form (thickness t, traction T per unit edge length on the boundary):
 
     int t sigma(u) : eps(v) dA = int_{Gamma_N} T . v ds + int b . v dA    (2)
+
+A traction may depend on the outward unit normal n of the edge, e.g. the
+traction sigma_exact . n of a known stress field, or a pressure p normal to
+the edge, T = -p n (Cauchy's relation, Timoshenko & Goodier, *Theory of
+Elasticity*, 3rd ed. (1970), §5).
 """
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass
 
 import numpy as np
@@ -144,6 +150,22 @@ def _value(v, x):
     return np.full(x[0].shape, float(v))
 
 
+def _traction_takes_normal(T, name):
+    """Whether a traction callable takes (x, y, normal) rather than (x, y)."""
+    try:
+        params = inspect.signature(T).parameters.values()
+    except (TypeError, ValueError):  # builtins without a signature: the old form
+        return False
+    pos = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    if any(p.kind == p.VAR_POSITIONAL for p in params) or len(pos) >= 3:
+        return True
+    if len(pos) == 2:
+        return False
+    raise BoundaryConditionError(
+        f"traction on {name!r}: the callable must take (x, y) or (x, y, normal), it takes {len(pos)} argument(s)"
+    )
+
+
 def solve_membrane(
     sheet,
     E,
@@ -152,6 +174,7 @@ def solve_membrane(
     *,
     displacements=None,
     tractions=None,
+    pressures=None,
     node_displacements=(),
     body_force=None,
     element="p2",
@@ -173,8 +196,14 @@ def solve_membrane(
         a value is a number or a callable ``f(x, y)`` [length].
     tractions : dict of str -> (tx, ty) or callable, optional
         Boundary name to the traction (stress vector) on it [force /
-        length^2]; a callable gets ``(x, y)`` arrays and returns ``(tx, ty)``.
-        The edge load per unit length is ``t * traction``.
+        length^2]; a callable gets ``(x, y, normal)`` (coordinate arrays and
+        the outward unit normal, shape (2, ...)) and returns ``(tx, ty)``;
+        callables of ``(x, y)`` alone keep working.  The edge load per unit
+        length is ``t * traction``.
+    pressures : dict of str -> float or callable, optional
+        Boundary name to a pressure p [force / length^2] pushing on the edge,
+        the traction ``-p n`` (a callable gets ``(x, y)``); adds to
+        ``tractions``.
     node_displacements : sequence of (node, component, value)
         Point supports; component 0 (x) or 1 (y).
     body_force : (bx, by), optional
@@ -228,13 +257,26 @@ def solve_membrane(
         f += body.assemble(basis)
     for name, T in (tractions or {}).items():
         fb = FacetBasis(mesh, e, facets=facets_of(name), intorder=4)
+        with_n = callable(T) and _traction_takes_normal(T, name)
 
         @LinearForm
-        def trac(v, w, T=T):
-            tx, ty = T(w.x[0], w.x[1]) if callable(T) else T
+        def trac(v, w, T=T, with_n=with_n):
+            if callable(T):
+                tx, ty = T(w.x[0], w.x[1], w.n) if with_n else T(w.x[0], w.x[1])
+            else:
+                tx, ty = T
             return t * (tx * v[0] + ty * v[1])
 
         f += trac.assemble(fb)
+    for name, p in (pressures or {}).items():
+        fb = FacetBasis(mesh, e, facets=facets_of(name), intorder=4)
+
+        @LinearForm
+        def press(v, w, p=p):
+            pv = p(w.x[0], w.x[1]) if callable(p) else p
+            return -t * pv * (w.n[0] * v[0] + w.n[1] * v[1])
+
+        f += press.assemble(fb)
     fixed, vals = [], []
     doflocs = basis.doflocs
     for name, comps in (displacements or {}).items():
