@@ -34,6 +34,15 @@ mid-surface force is applied as a uniform line load along that thickness edge
 component fixes that component on the whole thickness edge, and on every
 mesh edge both of whose end nodes are fixed (so a line of fixed nodes is a
 clamp through the thickness, like the shell's clamp with fixed rotations).
+
+A *mid-surface* support (``fixed_mid``) holds only the mid-surface: the
+mid-thickness node of each supported node's thickness edge, and on every
+mesh edge ``(p, q)`` with both ends supported, the midpoint node of the
+diagonal (bottom ``p`` to top ``q``) of the side quadrilateral over that
+edge, which lies at ``(x_p + x_q)/2 + (t/4)(d_q - d_p)``: on the mid-surface
+wherever the mitre directions agree.  The thickness edge can rotate about the
+held line: the pin (simple support) of plate and beam theory placed on the
+neutral surface, not the clamp that holding the whole thickness makes.
 """
 
 from __future__ import annotations
@@ -183,6 +192,7 @@ class ThinSolid:
             raise GeometryError(f"ThinSolid: need E > 0 and -1 < nu < 0.5, got E={E}, nu={nu}")
         X = np.asarray(vertices, dtype=float)
         self.n_nodes = X.shape[0]
+        self._triangles = np.asarray(triangles, dtype=np.int64)
         self.E, self.nu, self.t = float(E), float(nu), float(t)
         points, tets = thin_solid_mesh(X, triangles, t)
         self.mesh = fe.MeshTet(points.T.copy(), tets.T.copy())
@@ -212,6 +222,7 @@ class ThinSolid:
         self._bottom = nd[:, :n].T  # (n, 3)
         self._top = nd[:, n:].T
         self._mid = ed[:, self._thick_edge].T
+        self._edge_keys, self._edge_order = keys, order
 
     def rigid_motions(self):
         """The six infinitesimal rigid motions (unit translations, unit rotations about the centroid).
@@ -260,7 +271,35 @@ class ThinSolid:
         np.add.at(f, self._mid.ravel(), F.ravel() * (2.0 / 3.0))
         return f
 
-    def solve(self, loads=None, fixed=None, prescribed=None) -> SolidResult:
+    def _mid_surface_dofs(self, mask, values):
+        """Held unknowns and values of a mid-surface support (module doc).
+
+        Parameters
+        ----------
+        mask : ndarray of bool, shape (n, 3)
+        values : ndarray, shape (n, 3)
+
+        Returns
+        -------
+        dofs : ndarray of int
+        vals : ndarray
+        """
+        n = self.n_nodes
+        sheet_edges = np.unique(np.sort(np.concatenate(
+            [self._triangles[:, [0, 1]], self._triangles[:, [1, 2]], self._triangles[:, [2, 0]]]), axis=1), axis=0)
+        p, q = sheet_edges[:, 0], sheet_edges[:, 1]
+        want = p * (2 * n) + (q + n)  # diagonal bottom p -> top q, p < q
+        pos = np.searchsorted(self._edge_keys[self._edge_order], want)
+        diag = self._edge_order[np.minimum(pos, self._edge_order.size - 1)]
+        if not np.array_equal(self._edge_keys[diag], want):
+            raise GeometryError("internal: a side diagonal is missing from the tetrahedral mesh")
+        ed = self.basis.edge_dofs.T  # (n_edges, 3)
+        both = mask[p] & mask[q]  # (n_sheet_edges, 3)
+        dofs = np.concatenate([self._mid[mask], ed[diag][both]])
+        vals = np.concatenate([values[mask], (0.5 * (values[p] + values[q]))[both]])
+        return dofs, vals
+
+    def solve(self, loads=None, fixed=None, prescribed=None, *, fixed_mid=None, prescribed_mid=None) -> SolidResult:
         """Solve with supports and loads on the mid-surface nodes.
 
         Parameters
@@ -268,13 +307,27 @@ class ThinSolid:
         loads : ndarray, shape (n, 3), optional
             Mid-surface nodal forces [N], each spread over its thickness edge.
         fixed : ndarray of bool, shape (n, 3), optional
-            Fixed components of mid-surface nodes (see module doc).
+            Fixed components of mid-surface nodes, held through the whole
+            thickness (see module doc).
         prescribed : ndarray, shape (n, 3), optional
             Their values [m] (default zero), applied to the whole thickness.
+        fixed_mid : ndarray of bool, shape (n, 3), optional
+            Components held on the mid-surface only (the mid-thickness points
+            and the mid-surface lines between supported nodes; module doc): a
+            hinge at the neutral surface.
+        prescribed_mid : ndarray, shape (n, 3), optional
+            Their values [m] (default zero).
 
         Returns
         -------
         SolidResult
+
+        Raises
+        ------
+        BoundaryConditionError
+            Wrong shapes, or prescribed values without a mask.
+        SingularSystemError
+            Rigid motions left free.
         """
         n = self.n_nodes
         f = np.zeros(self.n_dofs) if loads is None else self.load_vector(loads)
@@ -298,6 +351,20 @@ class ThinSolid:
             x[ed[Me]] = Ve[Me]
         elif prescribed is not None:
             raise BoundaryConditionError("prescribed displacements given without a fixed mask")
+        if fixed_mid is not None:
+            Mm = np.asarray(fixed_mid, dtype=bool)
+            if Mm.shape != (n, 3):
+                raise BoundaryConditionError(f"fixed_mid must have shape ({n}, 3), got {Mm.shape}")
+            Vm = np.zeros((n, 3)) if prescribed_mid is None else np.asarray(prescribed_mid, dtype=float)
+            if Vm.shape != (n, 3) or not np.all(np.isfinite(Vm)):
+                raise BoundaryConditionError(
+                    f"prescribed_mid must be finite with shape ({n}, 3), got {Vm.shape}"
+                )
+            dm, vm = self._mid_surface_dofs(Mm, Vm)
+            D = np.concatenate([D, dm])
+            x[dm] = vm
+        elif prescribed_mid is not None:
+            raise BoundaryConditionError("prescribed_mid given without a fixed_mid mask")
         rigid = self.rigid_motions()
         u = solve_supported(self._K, f, D, x, rigid, f"thin solid ({self.mesh.nelements} tetrahedra)")
         return SolidResult(
