@@ -8,6 +8,12 @@ Submodules (imported on first use, so ``import fem_reference`` stays cheap):
 * :mod:`fem_reference.membrane` -- plane stress (P2 / P1).
 * :mod:`fem_reference.von_karman` -- geometrically nonlinear plates (Newton).
 * :mod:`fem_reference.shell`, :mod:`fem_reference.solid` -- folded sheets.
+* :mod:`fem_reference.loads` -- consistent pressure, gravity and line loads
+  for the shell.
+* :mod:`fem_reference.constraints` -- skew, radial and symmetry-plane
+  supports and multi-point constraints for the shell.
+* :mod:`fem_reference.surfaces` -- gmsh meshes of curved surfaces (cylinder,
+  sphere, any OpenCASCADE surface), STL import, parametric grids.
 * :mod:`fem_reference.closed_forms` -- Navier/Levy series, Kirsch, Peterson,
   the axisymmetric von Karman ODE.
 * :mod:`fem_reference.solve` -- the shared symmetric sparse solve.
@@ -29,12 +35,15 @@ from .errors import (
 
 _SUBMODULES = (
     "closed_forms",
+    "constraints",
+    "loads",
     "membrane",
     "meshing",
     "plate",
     "shell",
     "solid",
     "solve",
+    "surfaces",
     "von_karman",
 )
 

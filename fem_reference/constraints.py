@@ -14,13 +14,14 @@ Three kinds of constraint, all linear in the unknowns:
 
 Solution method.  Node constraints are imposed by a *nodal transformation*
 (Cook, Malkus, Plesha & Witt, *Concepts and Applications of Finite Element
-Analysis*, 4th ed. (2002), §9.2 "skew supports"): the translations of every
+Analysis*, 4th ed. (2002): skew supports by transformation of the nodal
+unknowns): the translations of every
 constrained node are written in an orthonormal local frame ``u_i = Q_i^T z_i``
 whose first ``r`` axes span the constrained directions (from the SVD of the
 stacked directions, so repeated or redundant supports cost nothing), then
 ``K' = T^T K T`` with block-diagonal orthogonal ``T`` and the first ``r``
 local components are held.  Multi-point constraints ``C u = g`` are
-added with Lagrange multipliers (Cook et al. 2002, §9.3), the saddle-point
+added with Lagrange multipliers (Cook et al. 2002, ch. 9, constraints), the saddle-point
 system
 
 .. math:: \begin{bmatrix} K'_{ff} & C_f'^T \\ C'_f & 0 \end{bmatrix}

@@ -60,6 +60,15 @@ curvature :math:`\kappa = (w_{xx}, w_{yy}, 2 w_{xy}) = h^{-2} H G^{-1} d` and
 (Kirchhoff plate energy :math:`\tfrac12\int \kappa^T D_b \kappa`).
 
 Local edge ``k`` of a facet runs from its vertex ``k`` to vertex ``(k+1) % 3``.
+
+Loads and supports
+------------------
+:meth:`FacetShell.solve` takes nodal forces and global-axis supports
+directly; distributed loads (pressure, gravity, line forces and moments) come
+as consistent load vectors from :mod:`fem_reference.loads`
+(``load_vector=``), and supports in a local frame (skew, radial, symmetry
+planes) and multi-point constraints from :mod:`fem_reference.constraints`
+(``supports=``).  Curved meshes: :mod:`fem_reference.surfaces`.
 """
 
 from __future__ import annotations

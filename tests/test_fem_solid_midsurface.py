@@ -55,7 +55,7 @@ def test_mid_surface_pins_give_the_simply_supported_beam():
 
 
 def test_mid_surface_prescribed_values_and_errors():
-    solid, mask, loads, mid, ends = _strip(4)
+    solid, mask, loads, _, _ = _strip(4)
     n = solid.n_nodes
     V = np.zeros((n, 3))
     V[:, 2] = 1e-3  # a rigid lift of both supports

@@ -28,7 +28,7 @@ def _order(h, err):
 
 
 def _crumpled(seed):
-    X, Q, T, _ = v_section_strip(2.0, 0.5, 0.6, 4, 2)
+    X, _, T, _ = v_section_strip(2.0, 0.5, 0.6, 4, 2)
     return X + 0.05 * np.random.default_rng(seed).standard_normal(X.shape), T
 
 
@@ -103,7 +103,7 @@ def test_line_load_resultants_and_moment_couple():
 def test_pure_bending_by_edge_moments_is_exact():
     """Moments +-M per length on the ends x = 0, L of a free strip: M_x = M, M_y = 0, so
     kappa_x = M / (D (1 - nu^2)) and kappa_y = -nu kappa_x (Timoshenko & Woinowsky-Krieger
-    1959, §2, eqs. (11)-(12)); the quadratic deflection is in the Morley space."""
+    1959, ch. 2, §10); the quadratic deflection is in the Morley space."""
     L, b, M = 1.0, 0.4, 0.7
     mat = ShellMaterial(1.0, 0.3, 0.02)
     sm = structured_surface(lambda u, v: np.c_[L * u, b * v, 0 * u], 6, 3)

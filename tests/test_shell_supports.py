@@ -76,8 +76,8 @@ def test_scordelis_lo_roof_quarter_model_converges_to_macneal_harder():
 
 
 def test_quarter_model_on_symmetry_planes_equals_full_model():
-    shell_q, sm_q, sup_q, f_q = _roof(6)
-    shell_f, sm_f, sup_f, f_f = _roof(6, quarter=False)
+    shell_q, _, sup_q, f_q = _roof(6)
+    shell_f, _, sup_f, f_f = _roof(6, quarter=False)
     rq = shell_q.solve(load_vector=f_q, supports=sup_q)
     rf = shell_f.solve(load_vector=f_f, supports=sup_f)
     Xq, Xf = shell_q.vertices, shell_f.vertices

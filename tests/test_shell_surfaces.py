@@ -16,15 +16,20 @@
 import meshio
 import numpy as np
 import pytest
+from test_fem_shell import v_beam_deflection
 
 from fem_reference import closed_forms as cf
 from fem_reference import constraints as cons
 from fem_reference import loads
 from fem_reference.errors import GeometryError
 from fem_reference.shell import FacetShell, ShellMaterial
-from fem_reference.surfaces import mesh_cylinder, mesh_gmsh, mesh_sphere, orient_consistently, read_stl
-
-from test_fem_shell import v_beam_deflection
+from fem_reference.surfaces import (
+    mesh_cylinder,
+    mesh_gmsh,
+    mesh_sphere,
+    orient_consistently,
+    read_stl,
+)
 
 
 def _normals(X, T):
