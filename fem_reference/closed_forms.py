@@ -9,7 +9,7 @@
 * Shells: the membrane state of a sphere under internal pressure, the
   edge-zone (beam on elastic foundation) solution of a long pressurised
   cylinder with a radially held, free-to-rotate end, and the Scordelis-Lo
-  roof reference of MacNeal & Harder (1985).
+  roof and pinched hemisphere references of MacNeal & Harder (1985).
 * Plane stress: Lame's thick cylinder (and the hole in an infinite plate
   under internal pressure).
 * Large deflection: the axisymmetric von Karman equations of a clamped,
@@ -41,6 +41,7 @@ __all__ = [
     "peterson_kt_gross",
     "von_karman_circular_clamped",
     "SCORDELIS_LO",
+    "PINCHED_HEMISPHERE",
     "sphere_pressure_membrane",
     "cylinder_pressure_hinged_end",
     "lame_cylinder",
@@ -524,3 +525,19 @@ def lame_cylinder(r, a, b, E, nu, p_in, p_out=0.0):
         A = (p_in * a**2 - p_out * b**2) / (b**2 - a**2)
         B = (p_in - p_out) * a**2 * b**2 / (b**2 - a**2)
     return A - B / r**2, A + B / r**2, r * ((1.0 - nu) * A + (1.0 + nu) * B / r**2) / E
+
+
+#: Pinched hemisphere with an 18 deg hole (MacNeal & Harder 1985, Fig. 9):
+#: radius 10, thickness 0.04, E = 6.825e7, nu = 0.3, the open edge at 72 deg
+#: latitude free, the equator free, four radial point loads of 2 alternating
+#: in and out at 90 deg on the equator.  ``u_ref``: the radial displacement
+#: under a load that MacNeal & Harder normalise with.
+PINCHED_HEMISPHERE = {
+    "radius": 10.0,
+    "t": 0.04,
+    "E": 6.825e7,
+    "nu": 0.3,
+    "hole_half_angle": float(np.deg2rad(18.0)),
+    "force": 2.0,
+    "u_ref": 0.094,
+}

@@ -9,6 +9,8 @@
 - a quarter cylinder under internal pressure held by radial supports on one
   end ring follows the edge-zone solution delta_0 (1 - exp(-beta x) cos beta x)
   (Timoshenko & Woinowsky-Krieger 1959, §114), converging at order about 2;
+- the pinched hemisphere of MacNeal & Harder (1985), a quarter on two symmetry
+  planes, within 1 % of 0.094;
 - a V-section cantilever built by mesh_gmsh (two rectangles fragmented along
   the crease) agrees with Euler-Bernoulli theory of the V section.
 """
@@ -29,6 +31,7 @@ from fem_reference.surfaces import (
     mesh_sphere,
     orient_consistently,
     read_stl,
+    structured_surface,
 )
 
 
@@ -190,3 +193,32 @@ def test_v_cantilever_from_gmsh_fragments_matches_beam_theory():
     delta = f @ np.concatenate([res.displacements.ravel(), res.rotations])
     ref = v_beam_deflection(Lv, b, a, 1.0, 0.02)
     assert abs(delta / ref - 1) < 0.03, f"gmsh V cantilever {delta:.6g}, beam {ref:.6g}"
+
+
+def test_pinched_hemisphere_quarter_model_matches_macneal_harder():
+    """Quarter of the pinched hemisphere (MacNeal & Harder 1985) on two symmetry planes:
+    loads of 1 (half of 2, split by the planes) out at (R, 0, 0) and in at (0, R, 0)."""
+    P = cf.PINCHED_HEMISPHERE
+    R, top = P["radius"], np.pi / 2 - P["hole_half_angle"]
+    values = []
+    for n in (16, 32):
+        sm = structured_surface(
+            lambda u, v: R * np.c_[np.cos(top * v) * np.cos(np.pi / 2 * u),
+                                   np.cos(top * v) * np.sin(np.pi / 2 * u), np.sin(top * v)], n, n)
+        shell = FacetShell(sm.vertices, sm.triangles, ShellMaterial(P["E"], P["nu"], P["t"]))
+        X = sm.vertices
+        a = int(np.argmin(np.linalg.norm(X - [R, 0, 0], axis=1)))
+        b = int(np.argmin(np.linalg.norm(X - [0, R, 0], axis=1)))
+        F = np.zeros((len(X), 3))
+        F[a, 0] = P["force"] / 2
+        F[b, 1] = -P["force"] / 2
+        sup = [cons.symmetry_plane(shell, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+               cons.symmetry_plane(shell, [0.0, 0.0, 0.0], [0.0, 1.0, 0.0]),
+               cons.skew_support([a], [0.0, 0.0, 1.0])]
+        res = shell.solve(F, supports=sup)
+        ua = res.displacements[a, 0]
+        assert -res.displacements[b, 1] == pytest.approx(ua, rel=1e-6)  # the load's symmetry
+        assert np.abs(res.reactions[a, 2]) < 1e-6 * P["force"]  # the z hold only removes the rigid translation
+        values.append(ua)
+    err = values[-1] / P["u_ref"] - 1
+    assert abs(err) < 0.01, f"pinched hemisphere: u = {values}, error {err:+.2%} against 0.094"
