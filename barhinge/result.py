@@ -47,6 +47,10 @@ class Result:
         Fold percent of the final state.
     snapshots : dict
         ``step -> positions`` (pattern units) recorded on request.
+    frames : barhinge.frames.Frames or None
+        The fold sequence written to .fold frames, .pvd and .html
+        (`barhinge.frames.fold_sequence` sets it); None: the sequence is taken
+        from the path, the snapshots or the final state (`barhinge.frames.frames_of`).
     info : dict
         Solver-specific numbers (time step, force scale, tolerance, ...);
         ``info["solver_converged"]`` is the solver's own stopping test.
@@ -69,6 +73,7 @@ class Result:
     mesh: object = None
     percent: float = 0.0
     snapshots: dict = field(default_factory=dict)
+    frames: object = None
     info: dict = field(default_factory=dict)
     certificate: Certificate | None = None
 

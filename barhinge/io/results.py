@@ -1,29 +1,44 @@
 """Writers for a folding `Result`, registered with `barhinge.save` by extension.
 
-* ``.fold``: FOLD 1.2 with the flat key frame (the simulated mesh) and one
-  ``file_frames`` entry, the folded form: ``vertices_coords``, the actual
-  ``edges_foldAngle`` (degrees, FOLD sign, in [-180, 180] as FOLD requires;
-  ``barhinge:edges_foldAngleTracked`` keeps the continuous angle past 180),
-  ``barhinge:edges_strain`` (l / L0 - 1), ``barhinge:vertices_strain`` (the
-  peer's per-vertex mean |strain|); it inherits topology from the key frame.
+Field names carry their unit and are the same in every format
+(`barhinge.frames.FIELDS`): ``fold_angle_deg``, ``fold_angle_error_deg``,
+``bar_strain``, ``vertex_strain``, ``displacement``.
+
+* ``.fold``: FOLD 1.2 (Demaine, Ku & Lang, FOLD spec 1.2): the flat key frame
+  (the simulated mesh, ``frame_classes`` creasePattern) and one ``file_frames``
+  entry per state of the fold sequence (`barhinge.frames.frames_of`: record_at
+  snapshots, a percent sequence, an arclength path; the final state last),
+  each a ``foldedForm`` with ``frame_parent`` 0 and ``frame_inherit`` true:
+  ``vertices_coords``, ``edges_foldAngle`` (degrees, FOLD sign, in [-180,
+  180] as FOLD requires) and the custom keys ``barhinge:edges_fold_angle_deg``
+  (the final frame: the continuous angle past 180), ``barhinge:edges_bar_strain``,
+  ``barhinge:edges_fold_angle_error_deg``, ``barhinge:vertices_vertex_strain``,
+  ``barhinge:parameter`` / ``barhinge:value`` (what the frame is at) and
+  ``barhinge:percent``.  `read_result_frames` reads every frame back.
 * ``.vtu`` / ``.xdmf`` (meshio): the folded surface (triangles) plus its edges
-  (lines), point data ``barhinge:vertex_strain`` and ``displacement``, cell data
-  ``barhinge:strain`` and ``barhinge:fold_angle`` (degrees; on the edge cells;
-  the triangle cells carry the mean |strain| of their sides and a fold angle
-  of 0), for ParaView.  XDMF is written with inline XML data.
+  (lines), point data ``barhinge:vertex_strain`` and ``displacement``, cell
+  data ``barhinge:bar_strain``, ``barhinge:fold_angle_deg`` and
+  ``barhinge:fold_angle_error_deg`` (on the edge cells; the triangle cells
+  carry the mean |strain| of their sides and zero angles), for ParaView.
+  XDMF is written with inline XML data.
+* ``.pvd``: a ParaView time series, one such VTU per frame in the folder
+  ``NAME_frames/`` beside it, the time of a frame its parameter value
+  (fold percent as a fraction, load factor or step).
 * ``.obj`` / ``.stl``: the folded triangle surface.
 
-Every format with metadata records the certificate of the result
-(`barhinge.certificate.Certificate`): the FOLD folded frame has
+Every format records the convergence status: the FOLD frames with a
+certificate (`barhinge.certificate.Certificate`; always the final one) have
 ``barhinge:status`` and ``barhinge:certificate`` (every certificate field,
-JSON, NaN as null); a VTU file has a ``FieldData`` block with the numbers
-ParaView shows (``barhinge:status_code`` 0 converged / 1 not converged /
-2 diverged, ``barhinge:residual``, ``barhinge:reaction``,
+JSON, NaN as null); a VTU file (each frame of a .pvd) has a ``FieldData``
+block with the numbers ParaView shows (``barhinge:status_code`` 0 converged /
+1 not converged / 2 diverged, ``barhinge:residual``, ``barhinge:reaction``,
 ``barhinge:max_bar_strain``, ``barhinge:n_negative``, ``barhinge:n_zero``, -1
 for not computed) and ``barhinge:certificate``, the JSON as UInt8 bytes; an XDMF
 file has XDMF ``Information`` elements (``Name``/``Value``) in its grid,
-``barhinge:status`` and ``barhinge:certificate``.  `read_certificate` reads any of
-them back.
+``barhinge:status`` and ``barhinge:certificate``; the .pvd names its status in
+an XML comment; an OBJ file has ``# barhinge:status`` and
+``# barhinge:certificate`` comment lines and an ASCII STL its status in the
+``solid`` name.  `read_certificate` reads any of them back.
 """
 
 from __future__ import annotations
@@ -36,38 +51,54 @@ import numpy as np
 
 from ..certificate import STATUSES, Certificate
 from ..errors import PatternError
+from ..frames import Frames, frame_fields, frames_of
 from ..result import Result
 from . import register_writer
-from .fold import pattern_to_fold
+from .fold import RADIANS_KEY, fold_to_pattern, parse_json, pattern_to_fold, resolve_frame
 
 
-def _folded_frame(result: Result) -> dict:
-    return {
+def _state_fields(result: Result, frames: Frames, i: int) -> dict:
+    """`FIELDS` of frame ``i``; the final frame takes the result's own (tracked) angles and strains."""
+    f = frame_fields(result.mesh, frames.positions[i], frames.percents[i])
+    if i == len(frames) - 1 and np.array_equal(frames.positions[i], result.positions):
+        f["fold_angle_deg"] = np.degrees(result.fold_angles)
+        f["bar_strain"] = np.asarray(result.bar_strain, dtype=float)
+        f["vertex_strain"] = np.asarray(result.vertex_strain, dtype=float)
+    return f
+
+
+def _folded_frame(result: Result, frames: Frames, i: int) -> dict:
+    f = _state_fields(result, frames, i)
+    angle = np.radians(f["fold_angle_deg"])
+    wrapped = np.angle(np.exp(1j * angle))
+    out = {
         "frame_classes": ["foldedForm"],
         "frame_attributes": ["3D"],
+        "frame_title": frames.label(i),
         "frame_parent": 0,
         "frame_inherit": True,
         "frame_unit": result.mesh.frame_unit,
-        "vertices_coords": np.asarray(result.positions, dtype=float).tolist(),
+        "vertices_coords": np.asarray(frames.positions[i], dtype=float).tolist(),
         # FOLD keeps fold angles in [-180, 180]; the tracked angle (past 180 deg for a
-        # crease folded through itself) goes in barhinge:edges_foldAngleTracked
-        "edges_foldAngle": np.degrees(np.angle(np.exp(1j * result.fold_angles))).tolist(),
-        "barhinge:edges_foldAngleTracked": np.degrees(result.fold_angles).tolist(),
-        "barhinge:edges_strain": np.asarray(result.bar_strain, dtype=float).tolist(),
-        "barhinge:vertices_strain": np.asarray(result.vertex_strain, dtype=float).tolist(),
-        "barhinge:percent": float(result.percent),
-        "barhinge:solver": result.solver,
-        "barhinge:converged": bool(result.converged),
-        "barhinge:steps": int(result.steps),
-        **_certificate_keys(result),
+        # crease folded through itself) goes in barhinge:edges_fold_angle_deg
+        "edges_foldAngle": np.degrees(wrapped).tolist(),
+        RADIANS_KEY: wrapped.tolist(),
+        "barhinge:edges_fold_angle_deg": f["fold_angle_deg"].tolist(),
+        "barhinge:edges_fold_angle_error_deg": f["fold_angle_error_deg"].tolist(),
+        "barhinge:edges_bar_strain": f["bar_strain"].tolist(),
+        "barhinge:vertices_vertex_strain": f["vertex_strain"].tolist(),
+        "barhinge:parameter": frames.parameter,
+        "barhinge:value": float(frames.values[i]),
+        "barhinge:percent": float(frames.percents[i]),
     }
-
-
-def _certificate_keys(result: Result) -> dict:
-    cert = result.certificate
-    if cert is None:
-        return {}
-    return {"barhinge:status": cert.status, "barhinge:certificate": cert.as_dict()}
+    cert = frames.certificates[i]
+    if cert is not None:
+        out["barhinge:status"] = cert.status
+        out["barhinge:certificate"] = cert.as_dict()
+    if i == len(frames) - 1:
+        out.update({"barhinge:solver": result.solver, "barhinge:converged": bool(result.converged),
+                    "barhinge:steps": int(result.steps)})
+    return out
 
 
 def _certificate_json(cert: Certificate) -> str:
@@ -115,7 +146,10 @@ def _xdmf_information(path, cert: Certificate) -> None:
 
 
 def read_certificate(path) -> Certificate:
-    """The certificate recorded in a result file written by `barhinge.save` (.fold, .vtu, .xdmf).
+    """The certificate recorded in a result file written by `barhinge.save`.
+
+    ``.fold`` (the last frame with one), ``.vtu``, ``.xdmf``, ``.pvd`` (its
+    last frame's VTU), ``.obj``.
 
     Raises
     ------
@@ -125,31 +159,46 @@ def read_certificate(path) -> Certificate:
     src = os.fspath(path)
     ext = os.path.splitext(src)[1].lower()
     text = None
-    if ext == ".fold":
-        with open(src, encoding="utf-8") as fh:
-            data = json.load(fh)
-        for frame in data.get("file_frames", []):
-            if "barhinge:certificate" in frame:
-                return Certificate.from_dict(frame["barhinge:certificate"])
-    elif ext == ".vtu":
-        grid = ET.parse(src).getroot().find("UnstructuredGrid")
-        for arr in grid.iter("DataArray"):
-            if arr.get("Name") == "barhinge:certificate":
-                text = bytes(int(b) for b in arr.text.split()).decode("utf-8")
-    elif ext == ".xdmf":
-        for el in ET.parse(src).getroot().iter("Information"):
-            if el.get("Name") == "barhinge:certificate":
-                text = el.get("Value")
+    try:
+        if ext == ".fold":
+            with open(src, encoding="utf-8") as fh:
+                data = json.load(fh)
+            for frame in reversed(data.get("file_frames", [])):
+                if "barhinge:certificate" in frame:
+                    return Certificate.from_dict(frame["barhinge:certificate"])
+        elif ext == ".vtu":
+            grid = ET.parse(src).getroot().find("UnstructuredGrid")
+            for arr in grid.iter("DataArray"):
+                if arr.get("Name") == "barhinge:certificate":
+                    text = bytes(int(b) for b in arr.text.split()).decode("utf-8")
+        elif ext == ".xdmf":
+            for el in ET.parse(src).getroot().iter("Information"):
+                if el.get("Name") == "barhinge:certificate":
+                    text = el.get("Value")
+        elif ext == ".pvd":
+            sets = list(ET.parse(src).getroot().iter("DataSet"))
+            if sets:
+                return read_certificate(os.path.join(os.path.dirname(src), sets[-1].get("file")))
+        elif ext == ".obj":
+            with open(src, encoding="utf-8") as fh:
+                for line in fh:
+                    if line.startswith("# barhinge:certificate "):
+                        text = line.split(" ", 2)[2]
+                        break
+    except (OSError, ET.ParseError, ValueError) as exc:
+        raise PatternError(f"{src}: cannot read the certificate: {exc}") from None
     if text is None:
         raise PatternError(f"{src}: no barhinge certificate in this file (write it with barhinge.save)")
     return Certificate.from_dict(json.loads(text))
 
 
 def write_result_fold(result: Result, path, indent: int | None = None) -> None:
-    """FOLD file: flat key frame + the folded frame (see module doc)."""
+    """FOLD file: flat key frame + one folded frame per state of the sequence (module doc)."""
+    frames = frames_of(result)
     data = pattern_to_fold(result.mesh)
+    data.setdefault("file_classes", ["singleModel"])
     data.setdefault("frame_classes", ["creasePattern"])
-    data["file_frames"] = [_folded_frame(result)]
+    data["file_frames"] = [_folded_frame(result, frames, i) for i in range(len(frames))]
     try:
         text = json.dumps(data, indent=indent, allow_nan=False)
     except ValueError as exc:
@@ -159,51 +208,157 @@ def write_result_fold(result: Result, path, indent: int | None = None) -> None:
         fh.write("\n")
 
 
-def _meshio_mesh(result: Result, with_edges: bool):
+def read_result_frames(path):
+    """Every folded frame of a FOLD file, as the flat mesh and its `Frames`.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A FOLD file with ``foldedForm`` frames in ``file_frames`` (as
+        `barhinge.save` writes a result); frames of other classes are skipped.
+
+    Returns
+    -------
+    mesh : CreasePattern
+        The key frame (frame 0).
+    frames : Frames
+        Its ``barhinge:parameter`` and ``barhinge:value`` where written (else
+        over the frame number, ``"step"``), ``barhinge:percent`` (else 1: the
+        full targets) and certificates.
+
+    Raises
+    ------
+    PatternError
+        No folded frame, or a frame whose vertex count differs from the key frame.
+    """
+    src = os.fspath(path)
+    with open(src, "rb") as fh:
+        data = parse_json(fh.read(), src)
+    mesh = fold_to_pattern(data, 0, src)
+    raw = data.get("file_frames", []) if isinstance(data, dict) else []
+    keep = [k for k, f in enumerate(raw, start=1)
+            if isinstance(f, dict) and "foldedForm" in (resolve_frame(data, k, src).get("frame_classes") or ())]
+    if not keep:
+        raise PatternError(f"{src}: no folded frame (frame_classes foldedForm) in file_frames; "
+                           "view the crease pattern by folding it: barhinge view PATTERN")
+    param = raw[keep[0] - 1].get("barhinge:parameter", "step")
+    values, positions, percents, certs = [], [], [], []
+    for k in keep:
+        f = resolve_frame(data, k, src)
+        x = fold_to_pattern(data, k, src).vertices_3d
+        if len(x) != mesh.n_vertices:
+            raise PatternError(f"{src}: frame {k} has {len(x)} vertices, the key frame {mesh.n_vertices}")
+        values.append(float(f.get("barhinge:value", k)) if param != "step" or "barhinge:value" in f else k)
+        positions.append(x)
+        percents.append(float(f.get("barhinge:percent", 1.0)))
+        c = f.get("barhinge:certificate")
+        certs.append(Certificate.from_dict(c) if isinstance(c, dict) else None)
+    return mesh, Frames(param, values, np.stack(positions), percents, certs)
+
+
+def _meshio_mesh(mesh, positions, fields=None):
+    """A meshio mesh of a state: triangles (+ edge lines and `FIELDS` when ``fields`` is given)."""
     import meshio
 
-    mesh = result.mesh
     tri = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
-    edges = mesh.edges
-    strain = np.asarray(result.bar_strain, dtype=float)
+    x = np.asarray(positions, dtype=float)
     cells = [("triangle", tri)]
-    if not with_edges:
-        return meshio.Mesh(np.asarray(result.positions, dtype=float), cells)
+    if fields is None:
+        return meshio.Mesh(x, cells)
+    edges = mesh.edges
+    strain = fields["bar_strain"]
     index = {tuple(sorted(e)): i for i, e in enumerate(edges.tolist())}
-    tri_strain = np.array([
-        np.mean([abs(strain[index[tuple(sorted((f[a], f[(a + 1) % 3])))]]) for a in range(3)])
-        for f in tri.tolist()
-    ])
+    sides = np.array([[index[tuple(sorted((f[a], f[(a + 1) % 3])))] for a in range(3)] for f in tri.tolist()],
+                     dtype=np.int64).reshape(-1, 3)
+    zero = np.zeros(len(tri))
     cells.append(("line", edges))
     cell_data = {
-        "barhinge:strain": [tri_strain, strain],
-        "barhinge:fold_angle": [np.zeros(len(tri)), np.degrees(result.fold_angles)],
+        "barhinge:bar_strain": [np.abs(strain)[sides].mean(axis=1) if len(tri) else zero, strain],
+        "barhinge:fold_angle_deg": [zero, fields["fold_angle_deg"]],
+        "barhinge:fold_angle_error_deg": [zero, fields["fold_angle_error_deg"]],
     }
     point_data = {
-        "barhinge:vertex_strain": np.asarray(result.vertex_strain, dtype=float),
-        "displacement": np.asarray(result.positions, dtype=float) - mesh.vertices_3d,
+        "barhinge:vertex_strain": fields["vertex_strain"],
+        "displacement": fields["displacement"],
     }
-    return meshio.Mesh(np.asarray(result.positions, dtype=float), cells,
-                       point_data=point_data, cell_data=cell_data)
+    return meshio.Mesh(x, cells, point_data=point_data, cell_data=cell_data)
 
 
-def write_result_mesh(result: Result, path, **options) -> None:
-    """VTU / XDMF (with fields) or OBJ / STL (surface only) through meshio."""
+def _write_meshio(path, m, **options):
     import meshio
 
-    ext = os.path.splitext(os.fspath(path))[1].lower()
-    with_fields = ext in (".vtu", ".xdmf")
-    m = _meshio_mesh(result, with_fields)
-    if ext == ".xdmf":
-        options.setdefault("data_format", "XML")
     try:
         meshio.write(os.fspath(path), m, **options)
     except Exception as exc:  # meshio raises plain errors for unsupported formats
         raise PatternError(f"{os.fspath(path)}: meshio cannot write this result: {exc}") from None
-    if with_fields and result.certificate is not None:
-        (_vtu_field_data if ext == ".vtu" else _xdmf_information)(os.fspath(path), result.certificate)
+
+
+def _status_line(cert: Certificate) -> str:
+    return (f"barhinge:status={cert.status.replace(' ', '_')} residual={cert.residual:.3e} "
+            f"stability={cert.stability.split(' ')[0]}")
+
+
+def write_result_mesh(result: Result, path, **options) -> None:
+    """VTU / XDMF (with fields) or OBJ / STL (surface only) through meshio."""
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    with_fields = ext in (".vtu", ".xdmf")
+    fields = None
+    if with_fields:
+        frames = Frames("percent", [result.percent], np.asarray(result.positions, dtype=float)[None],
+                        result.percent, [result.certificate])
+        fields = _state_fields(result, frames, 0)
+    m = _meshio_mesh(result.mesh, result.positions, fields)
+    if ext == ".xdmf":
+        options.setdefault("data_format", "XML")
+    _write_meshio(path, m, **options)
+    cert = result.certificate
+    if cert is None:
+        return
+    if with_fields:
+        (_vtu_field_data if ext == ".vtu" else _xdmf_information)(os.fspath(path), cert)
+    elif ext in (".obj", ".stl"):
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+        if ext == ".obj":
+            text = (f"# barhinge:status {cert.status}\n# barhinge:certificate {_certificate_json(cert)}\n"
+                    + text)
+        elif text.startswith("solid\n"):  # ASCII STL: the status in the solid's name
+            text = f"solid {_status_line(cert)}\n" + text[len("solid\n"):]
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(text)
+
+
+def write_result_pvd(result: Result, path) -> None:
+    """ParaView time series: ``NAME.pvd`` and one VTU per frame in ``NAME_frames/`` (module doc)."""
+    frames = frames_of(result)
+    src = os.fspath(path)
+    stem = os.path.splitext(os.path.basename(src))[0]
+    folder = os.path.join(os.path.dirname(os.path.abspath(src)), f"{stem}_frames")
+    try:
+        os.makedirs(folder, exist_ok=True)
+    except OSError as exc:
+        raise PatternError(f"{src}: cannot create the folder {folder}: {exc.strerror or exc}") from None
+    root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
+    collection = ET.SubElement(root, "Collection")
+    for i in range(len(frames)):
+        name = f"{stem}_{i:04d}.vtu"
+        piece = os.path.join(folder, name)
+        _write_meshio(piece, _meshio_mesh(result.mesh, frames.positions[i], _state_fields(result, frames, i)))
+        if frames.certificates[i] is not None:
+            _vtu_field_data(piece, frames.certificates[i])
+        ET.SubElement(collection, "DataSet", timestep=repr(float(frames.values[i])), group="", part="0",
+                      file=f"{stem}_frames/{name}")
+    cert = result.certificate
+    note = ET.Comment(f" barhinge: time = {frames.parameter}"
+                      + (" (fraction)" if frames.parameter == "percent" else "")
+                      + ("" if cert is None else f"; final state {_status_line(cert)}") + " ")
+    root.insert(0, note)
+    ET.ElementTree(root).write(src, encoding="utf-8", xml_declaration=True)
 
 
 register_writer(".fold", Result, write_result_fold)
+register_writer(".pvd", Result, write_result_pvd)
 for _ext in (".vtu", ".xdmf", ".obj", ".stl"):
     register_writer(_ext, Result, write_result_mesh)
+
+from . import html as _html  # noqa: E402,F401  (registers the .html viewer writer)

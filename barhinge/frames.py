@@ -1,0 +1,258 @@
+"""Fold sequences: the frames of a fold, their fields, and what every writer names them.
+
+A `Frames` object holds the states of one fold in order: the explicit
+solver's ``record_at`` snapshots (over its step count), the states of a
+percent continuation (over the fold percent, `fold_sequence`) or the rows of an
+arclength path (over the load factor).  The FOLD writer puts them in
+``file_frames``, the ParaView writer in a ``.pvd`` time series and the HTML
+viewer behind its slider (`barhinge.io.results`, `barhinge.io.html`).
+
+Field names
+-----------
+Every writer names the per-frame fields as `FIELDS` does, unit included, so
+that ``fold_angle_deg`` means the same in a .fold, .vtu/.pvd and .html file:
+
+=========================  =========  ===============================================
+name                       on         meaning
+=========================  =========  ===============================================
+``fold_angle_deg``         edges      fold angle, degrees, FOLD sign (valley > 0)
+``fold_angle_error_deg``   edges      ``|fold angle - target|``, degrees (hinges only)
+``bar_strain``             edges      ``l / L0 - 1`` (fraction)
+``vertex_strain``          vertices   mean over the vertex's edges of ``|l / L0 - 1|``
+``displacement``           vertices   position minus flat position, pattern units
+=========================  =========  ===============================================
+
+``vertex_strain`` is Origami Simulator's strain view (Ghassaei, Demaine &
+Gershenfeld, Origami 7, 2018, sec. 3: the per-vertex average of the absolute
+strain of its bars).  The target of a mountain or valley is the fold percent
+times its full angle (the peer's fold percent, same paper); the target of a
+facet or join hinge (F, J) is its angle in the flat sheet; other edges have no
+target and an error of 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import PatternError, SolverDidNotConvergeError, SolverDivergedError
+
+#: Every per-frame field: name -> (location, unit, description), as writers name them.
+FIELDS = {
+    "fold_angle_deg": ("edges", "deg", "fold angle, FOLD sign (valley > 0)"),
+    "fold_angle_error_deg": ("edges", "deg", "|fold angle - target| on hinge edges"),
+    "bar_strain": ("edges", "1", "engineering strain l / L0 - 1"),
+    "vertex_strain": ("vertices", "1", "mean |l / L0 - 1| over the vertex's edges (Origami Simulator's strain)"),
+    "displacement": ("vertices", "pattern length unit", "position minus flat position"),
+}
+
+#: Names of the frame parameter a slider runs over.
+PARAMETERS = ("percent", "load factor", "step")
+
+
+@dataclass
+class Frames:
+    """The states of one fold, in order.
+
+    Attributes
+    ----------
+    parameter : str
+        What ``values`` are: ``"percent"`` (fold percent, fraction 0..1),
+        ``"load factor"`` (arclength path) or ``"step"`` (solver steps).
+    values : ndarray, shape (k,)
+        The parameter of every frame.
+    positions : ndarray, shape (k, n, 3)
+        Node positions, pattern units.
+    percents : ndarray, shape (k,)
+        Fold percent (fraction) of every frame: the targets its fold-angle
+        error is measured against.
+    certificates : list
+        A `barhinge.certificate.Certificate` per frame, or None where the
+        frame was not certified.
+    """
+
+    parameter: str
+    values: np.ndarray
+    positions: np.ndarray
+    percents: np.ndarray
+    certificates: list = field(default_factory=list)
+
+    def __post_init__(self):
+        self.values = np.asarray(self.values, dtype=np.float64).reshape(-1)
+        self.positions = np.asarray(self.positions, dtype=np.float64)
+        k = len(self.values)
+        self.percents = np.broadcast_to(np.asarray(self.percents, dtype=np.float64), (k,)).copy()
+        if not self.certificates:
+            self.certificates = [None] * k
+        if self.parameter not in PARAMETERS:
+            raise PatternError(f"Frames: parameter must be one of {', '.join(PARAMETERS)}, "
+                               f"got {self.parameter!r}")
+        if self.positions.ndim != 3 or self.positions.shape[0] != k or self.positions.shape[2] != 3:
+            raise PatternError(f"Frames: positions must have shape ({k}, n, 3) for {k} values, "
+                               f"got {self.positions.shape}")
+        if len(self.certificates) != k:
+            raise PatternError(f"Frames: {len(self.certificates)} certificates for {k} frames")
+        if k == 0:
+            raise PatternError("Frames: a fold sequence needs at least one frame")
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+    def label(self, i: int) -> str:
+        """The slider label of frame ``i`` (e.g. ``"percent 60.0 %"``)."""
+        v = self.values[i]
+        if self.parameter == "percent":
+            return f"fold percent {100 * v:.1f} %"
+        if self.parameter == "step":
+            return f"step {int(v)}"
+        return f"load factor {v:.4g}"
+
+
+def frames_of(result) -> Frames:
+    """The fold sequence a `Result` holds, final state last.
+
+    In order of preference: ``result.frames`` (set by `fold_sequence`), the
+    arclength path ``result.info["path"]`` (over the load factor), the
+    explicit solver's ``record_at`` snapshots plus the final state (over the
+    step), else the final state alone (over the fold percent).  The final
+    frame carries the result's certificate.
+    """
+    if getattr(result, "frames", None) is not None:
+        return result.frames
+    cert = result.certificate
+    final = np.asarray(result.positions, dtype=np.float64)
+    path = result.info.get("path") if isinstance(result.info, dict) else None
+    if path is not None and getattr(path, "positions", None) is not None and len(path.positions):
+        k = len(path.positions)
+        return Frames("load factor", path.load_factor, path.positions, result.percent,
+                      [None] * (k - 1) + [cert])
+    if result.snapshots:
+        steps = sorted(int(s) for s in result.snapshots)
+        pos = [np.asarray(result.snapshots[s], dtype=np.float64) for s in steps]
+        if steps[-1] != int(result.steps):
+            steps.append(int(result.steps))
+            pos.append(final)
+        else:
+            pos[-1] = final
+        return Frames("step", steps, np.stack(pos), result.percent, [None] * (len(steps) - 1) + [cert])
+    return Frames("percent", [result.percent], final[None], result.percent, [cert])
+
+
+def fold_sequence(model, result, n_frames: int = 11, tol: float | None = None) -> Frames:
+    """Frames over the fold percent from the flat sheet to ``result``'s state.
+
+    Starting from the result's state at its percent ``p``, Newton (with the
+    previous frame as its start) solves the equilibria at ``p (k / (n_frames - 1))``
+    for ``k = n_frames - 2, ..., 0`` (unfolding along the result's branch, so
+    the last frame is the result itself); each frame is certified (residual,
+    no stability).  When Newton fails at a percent, the sequence starts at the
+    lowest percent reached.  Sets ``result.frames`` and returns it.
+
+    Parameters
+    ----------
+    model : barhinge.Model
+        The model the result was folded with (its percent is restored).
+    result : barhinge.Result
+    n_frames : int
+        Frames wanted, final state included (>= 2).
+    tol : float, optional
+        Relative residual of every frame; default the result certificate's.
+
+    Returns
+    -------
+    Frames
+        Over ``"percent"``, increasing.
+    """
+    from .certificate import certify
+    from .solvers import newton
+
+    if isinstance(n_frames, bool) or not isinstance(n_frames, (int, np.integer)) or n_frames < 2:
+        raise PatternError(f"fold_sequence: n_frames must be an integer >= 2, got {n_frames!r}")
+    cert = result.certificate
+    if tol is None:
+        tol = cert.tol if cert is not None else 1e-8
+    p_final = float(result.percent)
+    p_saved, branch = model.percent, model.hinge_state.copy()
+    x = model.from_pattern_units(result.positions)
+    model.set_percent(p_final)
+    model.track(x)
+    percents, states, certs = [p_final], [np.asarray(result.positions, dtype=np.float64)], [cert]
+    try:
+        for k in range(n_frames - 2, -1, -1):
+            p = p_final * k / (n_frames - 1)
+            model.set_percent(p)
+            try:
+                sol = newton.solve(model, x_init=x, tol=tol, max_iter=60)
+            except (SolverDidNotConvergeError, SolverDivergedError):
+                break
+            x = sol.x
+            model.track(x)
+            percents.append(p)
+            states.append(model.to_pattern_units(x))
+            certs.append(certify(model, x, tol=tol, stability=False))
+    finally:
+        model.set_percent(p_saved)
+        model.hinge_state = branch
+    order = slice(None, None, -1)
+    frames = Frames("percent", percents[order], np.stack(states[order]), percents[order], certs[order])
+    result.frames = frames
+    return frames
+
+
+def target_angles(mesh, percent: float) -> tuple[np.ndarray, np.ndarray]:
+    """Target fold angle of every edge at ``percent`` and whether it has one.
+
+    Returns
+    -------
+    target : ndarray, shape (n_edges,)
+        Radians: ``percent x`` the full angle for M and V, the flat sheet's
+        angle for F and J, 0 elsewhere.
+    has_target : ndarray of bool, shape (n_edges,)
+    """
+    a = np.asarray(mesh.assignments)
+    fold = np.isin(a, ("M", "V"))
+    facet = np.isin(a, ("F", "J"))
+    two_faces = (mesh.edge_faces() >= 0).all(axis=1)
+    rest = mesh.measured_fold_angles(mesh.vertices_3d)
+    target = np.where(fold, percent * np.asarray(mesh.fold_angles, dtype=np.float64),
+                      np.where(facet, rest, 0.0))
+    return target, (fold | facet) & two_faces
+
+
+def frame_fields(mesh, positions: np.ndarray, percent: float) -> dict:
+    """The `FIELDS` of one state, measured from its positions alone.
+
+    Parameters
+    ----------
+    mesh : CreasePattern
+        The simulated (triangulated) mesh; its own coordinates are the flat
+        rest state.
+    positions : ndarray, shape (n, 3)
+        Pattern units.
+    percent : float
+        Fold percent of the state (for the fold-angle targets).
+
+    Returns
+    -------
+    dict
+        name -> ndarray (n_edges,) or (n, 3) / (n,), as in `FIELDS`.
+    """
+    from .model import vertex_mean
+
+    x = np.asarray(positions, dtype=np.float64)
+    x0 = mesh.vertices_3d
+    e = mesh.edges
+    l0 = np.linalg.norm(x0[e[:, 1]] - x0[e[:, 0]], axis=1)
+    strain = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1) / l0 - 1.0
+    angle = mesh.measured_fold_angles(x)
+    target, has = target_angles(mesh, percent)
+    # the error of an angle past +-pi is measured the short way round
+    err = np.abs(np.angle(np.exp(1j * (angle - target))))
+    return {
+        "fold_angle_deg": np.degrees(angle),
+        "fold_angle_error_deg": np.where(has, np.degrees(err), 0.0),
+        "bar_strain": strain,
+        "vertex_strain": vertex_mean(len(x), e, np.abs(strain)),
+        "displacement": x - x0,
+    }
