@@ -83,7 +83,7 @@ def test_output_is_written_and_loads_back(capsys, tmp_path, ext):
         m = meshio.read(out_path)
         assert np.abs(m.points - r.positions).max() < 1e-9
         assert np.abs(m.point_data["barhinge:vertex_strain"] - r.vertex_strain).max() < 1e-12
-        assert {"barhinge:strain", "barhinge:fold_angle"} <= set(m.cell_data)
+        assert {"barhinge:bar_strain", "barhinge:fold_angle_deg"} <= set(m.cell_data)
 
 
 def test_max_steps_and_tol_are_honoured(capsys):

@@ -27,8 +27,8 @@ def test_fold_has_flat_key_frame_and_folded_frame(result, tmp_path):
     assert frame["frame_parent"] == 0 and frame["frame_inherit"] is True
     assert np.allclose(frame["vertices_coords"], result.positions)
     assert np.allclose(np.radians(frame["edges_foldAngle"]), result.fold_angles)
-    assert np.allclose(frame["barhinge:edges_strain"], result.bar_strain)
-    assert np.allclose(frame["barhinge:vertices_strain"], result.vertex_strain)
+    assert np.allclose(frame["edges_barhinge:bar_strain"], result.bar_strain)
+    assert np.allclose(frame["vertices_barhinge:vertex_strain"], result.vertex_strain)
     # the folded frame reads back as a pattern whose measured angles are the written ones
     folded = bh.load(path, frame=1)
     assert np.allclose(folded.vertices, result.positions)
@@ -45,8 +45,8 @@ def test_vtu_and_xdmf_carry_strain_and_fold_angle(result, tmp_path):
         assert types == ["triangle", "line"]
         lines = m.cells[1].data
         assert np.array_equal(np.sort(lines, axis=1), np.sort(result.mesh.edges, axis=1))
-        assert np.allclose(m.cell_data["barhinge:strain"][1], result.bar_strain)
-        assert np.allclose(m.cell_data["barhinge:fold_angle"][1], np.degrees(result.fold_angles))
+        assert np.allclose(m.cell_data["barhinge:bar_strain"][1], result.bar_strain)
+        assert np.allclose(m.cell_data["barhinge:fold_angle_deg"][1], np.degrees(result.fold_angles))
         assert np.allclose(m.point_data["barhinge:vertex_strain"], result.vertex_strain)
 
 
@@ -79,7 +79,7 @@ def test_cli_fold_writes_result_and_summary(tmp_path, capsys):
     assert rc == 0, text
     assert "converged         True" in text and "avg vertex error" in text
     data = json.loads(out.read_text())
-    assert len(data["file_frames"]) == 1
+    assert len(data["file_frames"]) == 11  # the fold sequence, --frames 11 by default
     # the peer's converged average vertex error for this mesh at 60 %: 1.9574 %
     assert abs(float(text.split("avg vertex error")[1].split("%")[0]) - 1.9574) < 2e-3
     rc = main(["fold", str(tmp_path / "missing.fold"), "--no-progress"])

@@ -25,7 +25,7 @@ DESCRIPTION = ("barhinge: bar-and-hinge origami simulation. Read, convert and fo
                "patterns; each subcommand has --help.")
 
 #: Subcommand modules; each defines ``add_parser(subparsers)`` and ``run(args) -> int``.
-SUBCOMMANDS = ("info", "convert", "fold")
+SUBCOMMANDS = ("info", "convert", "fold", "view")
 
 
 def build_parser() -> argparse.ArgumentParser:

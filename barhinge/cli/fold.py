@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import os
 import re
 import sys
 import textwrap
@@ -44,6 +45,10 @@ FLAGS = {"tol": "--tol", "max_steps": "--max-steps", "check_every": "--check-eve
          "parallel": "--parallel", "stages": "--stages", "dt_factor": "--dt-factor"}
 #: Value given to a solver keyword from the option's value.
 _CONVERT = {"first_step": lambda stages: 1.0 / stages}
+
+#: Output formats that hold a fold sequence (`barhinge.frames.fold_sequence`) and its default length.
+SEQUENCE_FORMATS = (".fold", ".html", ".pvd")
+DEFAULT_FRAMES = 11
 
 CHOICES = tuple(s for s in SOLVERS if s in SOLVER_KEYWORDS)
 DEFAULT_SOLVER = "auto"
@@ -84,7 +89,8 @@ def add_parser(sub):
         description=textwrap.fill(
             "Triangulate a crease pattern (.fold or Origami Simulator .svg), fold it with "
             "Origami Simulator's parameters, print a one-screen summary and optionally write "
-            "the result (.fold with a folded frame, .vtu/.xdmf with strain and fold-angle "
+            "the result (.fold with its folded frames, .html a page that shows the fold in "
+            "the browser, .pvd a ParaView time series, .vtu/.xdmf with strain and fold-angle "
             "fields, .obj, .stl). Every option and the output path are checked before the "
             "pattern is read; an option the chosen solver does not use is refused. Ctrl-C "
             "stops the fold and writes the state reached.", 78),
@@ -95,7 +101,12 @@ def add_parser(sub):
                    metavar="P", help="fold percent, 0 <= P <= 1: creases are driven to this "
                                      "fraction of their full angle (default 0.6)")
     p.add_argument("-o", "--output", metavar="OUT",
-                   help="write the result here (.fold, .vtu, .xdmf, .obj, .stl); the folder must exist")
+                   help="write the result here (.fold, .html, .pvd, .vtu, .xdmf, .obj, .stl); the folder "
+                        "must exist")
+    p.add_argument("--frames", type=number(int, 1, 1000), default=None, metavar="N",
+                   help=f"{', '.join(SEQUENCE_FORMATS)} output: the fold sequence, equilibria at N fold "
+                        "percents from 0 to P (Newton from the folded state), 1 <= N <= 1000; 1: the "
+                        f"final state only (default {DEFAULT_FRAMES})")
     described = {"explicit": "Origami Simulator's damped dynamics",
                  "newton": "exact Hessians with fold-percent continuation",
                  "relax": "FIRE relaxation to the static state",
@@ -243,7 +254,20 @@ def cli_message(text: str) -> str:
     return re.sub(r"(?<![-\w/.])(?:tol|[a-z]+(?:_[a-z]+)+)\b(?![./])", word, text)
 
 
+def sequence_frames(args) -> int:
+    """Frames of the fold sequence to write: ``--frames`` (default `DEFAULT_FRAMES`) for
+    `SEQUENCE_FORMATS`, else 1; refuse (exit 2) ``--frames`` for another output."""
+    ext = os.path.splitext(args.output or "")[1].lower()
+    if ext in SEQUENCE_FORMATS:
+        return DEFAULT_FRAMES if args.frames is None else args.frames
+    if args.frames is not None:
+        args.parser.error(f"--frames: only {', '.join(SEQUENCE_FORMATS)} outputs hold a fold sequence"
+                          + (f", not {ext}" if ext else " (give -o OUT)"))
+    return 1
+
+
 def run(args) -> int:
+    from ..frames import fold_sequence
     from ..io import check_save_path, save
     from ..mesh import triangulate
     from ..model import Model
@@ -253,6 +277,7 @@ def run(args) -> int:
     from ..solve import fold
 
     options = solver_options(args)  # exits 2 on an option the solver does not use
+    n_frames = sequence_frames(args)
     try:
         if args.output:
             check_save_path(args.output, Result)
@@ -291,6 +316,8 @@ def run(args) -> int:
         if "stopped" in result.info:
             print(f"stopped           {result.info['stopped']}")
         if args.output:
+            if status is None and n_frames > 1:
+                fold_sequence(model, result, n_frames)
             save(result, args.output)
             print(f"written           {args.output}" + (" (the state reached)" if status else ""))
         elif status is not None:

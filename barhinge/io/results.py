@@ -10,9 +10,10 @@ Field names carry their unit and are the same in every format
   snapshots, a percent sequence, an arclength path; the final state last),
   each a ``foldedForm`` with ``frame_parent`` 0 and ``frame_inherit`` true:
   ``vertices_coords``, ``edges_foldAngle`` (degrees, FOLD sign, in [-180,
-  180] as FOLD requires) and the custom keys ``barhinge:edges_fold_angle_deg``
-  (the final frame: the continuous angle past 180), ``barhinge:edges_bar_strain``,
-  ``barhinge:edges_fold_angle_error_deg``, ``barhinge:vertices_vertex_strain``,
+  180] as FOLD requires) and the custom keys ``edges_barhinge:fold_angle_deg``
+  (the final frame: the continuous angle past 180), ``edges_barhinge:bar_strain``,
+  ``edges_barhinge:fold_angle_error_deg``, ``vertices_barhinge:vertex_strain``
+  (custom keys named as the spec's ``edges_tm:structuralType`` example),
   ``barhinge:parameter`` / ``barhinge:value`` (what the frame is at) and
   ``barhinge:percent``.  `read_result_frames` reads every frame back.
 * ``.vtu`` / ``.xdmf`` (meshio): the folded surface (triangles) plus its edges
@@ -80,13 +81,13 @@ def _folded_frame(result: Result, frames: Frames, i: int) -> dict:
         "frame_unit": result.mesh.frame_unit,
         "vertices_coords": np.asarray(frames.positions[i], dtype=float).tolist(),
         # FOLD keeps fold angles in [-180, 180]; the tracked angle (past 180 deg for a
-        # crease folded through itself) goes in barhinge:edges_fold_angle_deg
+        # crease folded through itself) goes in edges_barhinge:fold_angle_deg
         "edges_foldAngle": np.degrees(wrapped).tolist(),
         RADIANS_KEY: wrapped.tolist(),
-        "barhinge:edges_fold_angle_deg": f["fold_angle_deg"].tolist(),
-        "barhinge:edges_fold_angle_error_deg": f["fold_angle_error_deg"].tolist(),
-        "barhinge:edges_bar_strain": f["bar_strain"].tolist(),
-        "barhinge:vertices_vertex_strain": f["vertex_strain"].tolist(),
+        "edges_barhinge:fold_angle_deg": f["fold_angle_deg"].tolist(),
+        "edges_barhinge:fold_angle_error_deg": f["fold_angle_error_deg"].tolist(),
+        "edges_barhinge:bar_strain": f["bar_strain"].tolist(),
+        "vertices_barhinge:vertex_strain": f["vertex_strain"].tolist(),
         "barhinge:parameter": frames.parameter,
         "barhinge:value": float(frames.values[i]),
         "barhinge:percent": float(frames.percents[i]),
@@ -196,7 +197,7 @@ def write_result_fold(result: Result, path, indent: int | None = None) -> None:
     """FOLD file: flat key frame + one folded frame per state of the sequence (module doc)."""
     frames = frames_of(result)
     data = pattern_to_fold(result.mesh)
-    data.setdefault("file_classes", ["singleModel"])
+    data.setdefault("file_classes", ["singleModel"] + (["animation"] if len(frames) > 1 else []))
     data.setdefault("frame_classes", ["creasePattern"])
     data["file_frames"] = [_folded_frame(result, frames, i) for i in range(len(frames))]
     try:
