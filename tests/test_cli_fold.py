@@ -141,7 +141,7 @@ def test_percent_outside_the_unit_interval_is_refused_with_a_hint(capsys):
     ("{tmp}/no/such/folder/r.fold", "the folder {tmp}/no/such/folder does not exist"),
     ("{tmp}", "it is a directory"),
     ("{tmp}/sub/", "it is a directory"),
-    ("{tmp}/r.xyz123", "cannot save a Result as '.xyz123'; known: .fold, .obj, .stl, .vtu, .xdmf"),
+    ("{tmp}/r.xyz123", "cannot save a Result as '.xyz123'; known: .fold, .html, .obj, .pvd, .stl, .vtu, .xdmf"),
 ])
 def test_output_path_is_checked_before_the_pattern_is_read(capsys, tmp_path, output, message):
     (tmp_path / "sub").mkdir()

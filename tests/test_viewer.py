@@ -1,0 +1,216 @@
+"""The HTML viewer in a real browser: Debian's chromium driven by Playwright's Python driver.
+
+The pages are the ones the command line writes: ``barhinge fold flappingBird.svg
+--percent 0.6 -o bird.html`` and ``barhinge view bird.fold``.  Each must load
+with no console error and no network request, draw a canvas that is not
+blank, change its picture when the slider moves and its legend when the
+colour map changes.  The browser is skipped (with the reason) only where
+chromium or playwright is not installed; under CI (``CI=true``, as .ci/run
+sets) that is a failure, since .ci/run installs chromium itself.
+
+``BARHINGE_SCREENSHOT=1`` also saves the screenshot of the bird page under
+docs/viewer.png (the picture in the README).
+"""
+
+import io
+import json
+import os
+import re
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import barhinge as bh
+from barhinge.cli import main
+from barhinge.errors import PatternError
+from barhinge.frames import Frames
+from barhinge.io.html import page_data, write_html
+from studies.data import data_dir
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+BIRD = data_dir() / "patterns" / "origami-simulator" / "assets" / "Origami" / "flappingBird.svg"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _unavailable(reason):
+    if os.environ.get("CI") == "true":
+        pytest.fail(f"{reason}; .ci/run installs chromium (apt-get) and playwright (pip) before the tests")
+    pytest.skip(reason)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        _unavailable("playwright is not installed (pip install playwright)")
+    if not os.path.exists(CHROMIUM):
+        _unavailable("chromium is not installed (apt-get install chromium)")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    """The bird page from ``barhinge fold`` and from ``barhinge view bird.fold``."""
+    d = tmp_path_factory.mktemp("viewer")
+    html, fold = d / "bird.html", d / "bird.fold"
+    common = [str(BIRD), "--percent", "0.6", "--no-progress"]
+    assert main(["fold", *common, "-o", str(html)]) == 0
+    assert main(["fold", *common, "-o", str(fold)]) == 0
+    viewed = d / "viewed.html"
+    assert main(["view", str(fold), "-o", str(viewed)]) == 0
+    return {"fold": html, "view": viewed}
+
+
+class Page:
+    """A page opened offline: every request that is not file: or data: is recorded and aborted."""
+
+    def __init__(self, browser, path):
+        self.page = browser.new_page(viewport={"width": 900, "height": 650})
+        self.errors, self.requests, self.blocked = [], [], []
+        self.page.on("console", lambda m: m.type in ("error", "warning") and self.errors.append(m.text))
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.on("request", lambda r: self.requests.append(r.url))
+        self.page.route("**/*", self._route)
+        self.page.goto(Path(path).resolve().as_uri())
+        self.page.wait_for_function("window.barhingeViewer && window.barhingeViewer.ready")
+
+    def _route(self, route):
+        url = route.request.url
+        if url.startswith(("file:", "data:")):
+            route.continue_()
+        else:
+            self.blocked.append(url)
+            route.abort()
+
+    def canvas(self) -> np.ndarray:
+        """Screenshot of the canvas, RGB array (h, w, 3)."""
+        from PIL import Image
+
+        png = self.page.locator("#view").screenshot()
+        return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+    def close(self):
+        self.page.close()
+
+
+@pytest.fixture(params=["fold", "view"])
+def page(request, browser, pages):
+    p = Page(browser, pages[request.param])
+    yield p
+    p.close()
+
+
+def test_page_loads_offline_without_console_errors(page):
+    assert page.errors == []
+    assert page.blocked == []
+    assert all(u.startswith(("file:", "data:")) for u in page.requests), page.requests
+    text = page.page.locator("#certificate").inner_text()
+    assert "converged" in text and "residual" in text and "stable" in text
+
+
+def test_canvas_is_not_blank(page):
+    img = page.canvas()
+    background = np.array([0xF4, 0xF4, 0xF2])
+    drawn = np.any(np.abs(img - background) > 8, axis=2)
+    assert 0.03 < drawn.mean() < 0.9  # the sheet covers part of the canvas
+    assert img.reshape(-1, 3).std(axis=0).max() > 10
+    # crease colours are drawn: some clearly red (mountain) and clearly blue (valley) pixels
+    r, g, b = img[..., 0], img[..., 1], img[..., 2]
+    assert np.count_nonzero((r > 180) & (g < 80) & (b < 80)) > 20
+    assert np.count_nonzero((b > 180) & (r < 80) & (g < 80)) > 20
+
+
+def test_slider_changes_the_picture(page):
+    last = page.canvas()
+    label = page.page.locator("#frame-label").inner_text()
+    assert label.startswith("fold percent 60.0 %")
+    page.page.locator("#frame").focus()
+    page.page.keyboard.press("Home")  # to the flat sheet
+    assert page.page.locator("#frame-label").inner_text().startswith("fold percent 0.0 %")
+    first = page.canvas()
+    assert np.abs(first - last).max(axis=2).astype(bool).mean() > 0.02
+    page.page.keyboard.press("ArrowRight")
+    assert page.page.locator("#frame-label").inner_text().startswith("fold percent 6.0 %")
+    assert np.abs(page.canvas() - first).max(axis=2).astype(bool).mean() > 0.001
+
+
+def test_colour_switch_changes_the_legend(page):
+    legend = page.page.locator("#legend")
+    before, img = legend.inner_text(), page.canvas()
+    assert "mountain" in before and "valley" in before
+    options = page.page.locator("#colour option").evaluate_all("os => os.map(o => o.value)")
+    assert options == ["none", "vertex_strain", "fold_angle_error_deg"]
+    page.page.select_option("#colour", "vertex_strain")
+    strain = legend.inner_text()
+    assert "bar strain" in strain and "%" in strain and strain != before
+    hi = float(re.findall(r"([\d.eE+-]+) %", strain)[-1])
+    assert hi > 0
+    after = page.canvas()
+    assert np.abs(after - img).max(axis=2).astype(bool).mean() > 0.02  # the faces took the colour map
+    page.page.select_option("#colour", "fold_angle_error_deg")
+    assert "fold-angle error" in legend.inner_text() and "deg" in legend.inner_text()
+    assert page.errors == []
+
+
+def test_readme_screenshot(browser, pages):
+    """The README's picture: the bird page, strain colours off, taken here."""
+    p = Page(browser, pages["fold"])
+    png = p.page.screenshot()
+    p.close()
+    assert len(png) > 10_000
+    if os.environ.get("BARHINGE_SCREENSHOT") == "1":
+        (ROOT / "docs" / "viewer.png").write_bytes(png)
+
+
+def test_an_extra_map_such_as_a_contact_gap_joins_the_switch(browser, tmp_path):
+    mesh = bh.triangulate(bh.patterns.miura(2, 2))
+    x = mesh.vertices_3d
+    frames = Frames("percent", [0.0, 0.5], np.stack([x, x + [0.0, 0.0, 0.1]]), [0.0, 0.5])
+    gap = np.stack([np.zeros(len(x)), np.linspace(0.0, 2.0, len(x))])
+    out = tmp_path / "gap.html"
+    write_html(mesh, frames, out, "gap", maps={"contact_gap": ("contact gap", "mm", gap)})
+    p = Page(browser, out)
+    assert p.page.locator("#certificate").inner_text().startswith("frame not certified")
+    p.page.select_option("#colour", "contact_gap")
+    text = p.page.locator("#legend").inner_text()
+    # per triangle, the mean over its corners; the legend spans the values of all frames
+    hi = gap[1][np.asarray(mesh.faces)].mean(axis=1).max()
+    assert "contact gap" in text and f"{hi:.3g} mm" in text, text
+    assert p.errors == [] and p.blocked == []
+    p.close()
+    with pytest.raises(PatternError, match="shape"):
+        page_data(mesh, frames, maps={"contact_gap": ("contact gap", "mm", gap[:1])})
+
+
+def test_page_has_no_external_reference(pages):
+    text = pages["fold"].read_text(encoding="utf-8")
+    assert not re.search(r"""\b(src|href)\s*=""", text)
+    assert "default-src 'none'" in text  # the page's Content-Security-Policy forbids every fetch
+    data = json.loads(re.search(r'<script type="application/json" id="barhinge-data">(.*?)</script>',
+                                text, re.S).group(1))
+    assert len(data["positions"]) == 11 and data["labels"][-1] == "fold percent 60.0 %"
+
+
+def test_view_refuses_options_that_do_not_apply(pages, tmp_path, capsys):
+    fold = pages["fold"].with_name("bird.fold")
+    with pytest.raises(SystemExit) as exc:
+        main(["view", str(fold), "--percent", "0.5", "-o", str(tmp_path / "x.html")])
+    assert exc.value.code == 2 and "--percent" in capsys.readouterr().err
+    assert main(["view", str(fold), "-o", str(tmp_path / "x.png")]) == 2
+    assert ".html" in capsys.readouterr().err
+
+
+def test_view_folds_a_pattern(tmp_path, capsys):
+    out = tmp_path / "bird.html"
+    assert main(["view", str(BIRD), "--frames", "3", "-o", str(out)]) == 0
+    data = re.search(r'id="barhinge-data">(.*?)</script>', out.read_text(encoding="utf-8"), re.S).group(1)
+    assert json.loads(data)["labels"] == ["fold percent 0.0 %", "fold percent 30.0 %", "fold percent 60.0 %"]
+    assert "written" in capsys.readouterr().out
