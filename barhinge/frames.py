@@ -200,24 +200,88 @@ def fold_sequence(model, result, n_frames: int = 11, tol: float | None = None) -
     return frames
 
 
-def target_angles(mesh, percent: float) -> tuple[np.ndarray, np.ndarray]:
-    """Target fold angle of every edge at ``percent`` and whether it has one.
+def triangle_sides(mesh) -> np.ndarray:
+    """The edge index of each side of each triangle, shape (n_triangles, 3)."""
+    ef = mesh.edge_faces()
+    sides = [[] for _ in range(len(mesh.faces))]
+    for e, (f0, f1) in enumerate(ef.tolist()):
+        for f in (f0, f1):
+            if f >= 0:
+                sides[f].append(e)
+    return np.asarray(sides, dtype=np.int64).reshape(-1, 3)
 
-    Returns
-    -------
-    target : ndarray, shape (n_edges,)
-        Radians: ``percent x`` the full angle for M and V, the flat sheet's
-        angle for F and J, 0 elsewhere.
-    has_target : ndarray of bool, shape (n_edges,)
+
+class MeshGeometry:
+    """What the `FIELDS` of many states of one mesh share: its topology, rest lengths and targets.
+
+    Parameters
+    ----------
+    mesh : CreasePattern
+        The simulated mesh; its own coordinates are the flat rest state.
     """
-    a = np.asarray(mesh.assignments)
-    fold = np.isin(a, ("M", "V"))
-    facet = np.isin(a, ("F", "J"))
-    two_faces = (mesh.edge_faces() >= 0).all(axis=1)
-    rest = mesh.measured_fold_angles(mesh.vertices_3d)
-    target = np.where(fold, percent * np.asarray(mesh.fold_angles, dtype=np.float64),
-                      np.where(facet, rest, 0.0))
-    return target, (fold | facet) & two_faces
+
+    def __init__(self, mesh):
+        self.mesh = mesh
+        self.edges = np.asarray(mesh.edges, dtype=np.int64).reshape(-1, 2)
+        x0 = mesh.vertices_3d
+        self.rest = np.linalg.norm(x0[self.edges[:, 1]] - x0[self.edges[:, 0]], axis=1)
+        self.triangles = (np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+                          if mesh.is_triangulated and mesh.faces else None)
+        ef = mesh.edge_faces()
+        self.interior = np.flatnonzero((ef[:, 0] >= 0) & (ef[:, 1] >= 0))
+        self.f0, self.f1 = ef[self.interior, 0], ef[self.interior, 1]
+        self.mountain = np.asarray(mesh.fold_angles, dtype=np.float64)[self.interior] < 0.0
+        a = np.asarray(mesh.assignments)
+        self.fold = np.isin(a, ("M", "V"))
+        facet = np.isin(a, ("F", "J"))
+        self.full = np.asarray(mesh.fold_angles, dtype=np.float64)
+        self.rest_angle = np.where(facet, self.fold_angles(x0), 0.0)
+        two = np.zeros(len(a), dtype=bool)
+        two[self.interior] = True
+        self.has_target = (self.fold | facet) & two
+
+    def fold_angles(self, x: np.ndarray) -> np.ndarray:
+        """`CreasePattern.measured_fold_angles` of state ``x`` (radians, FOLD sign), vectorised for triangles."""
+        if self.triangles is None:
+            return self.mesh.measured_fold_angles(x)
+        t = self.triangles
+        n = np.cross(x[t[:, 1]] - x[t[:, 0]], x[t[:, 2]] - x[t[:, 0]])
+        length = np.linalg.norm(n, axis=1)
+        bad = np.flatnonzero(length <= 1e-300)
+        if bad.size:
+            raise PatternError(f"{self.mesh.source or 'pattern'}: face {int(bad[0])}: has zero area; "
+                               "remove degenerate faces before measuring fold angles")
+        n /= length[:, None]
+        n0, n1 = n[self.f0], n[self.f1]
+        e = x[self.edges[self.interior, 1]] - x[self.edges[self.interior, 0]]
+        e /= np.linalg.norm(e, axis=1)[:, None]
+        sin = -np.einsum("ij,ij->i", np.cross(n0, n1), e)
+        cos = np.einsum("ij,ij->i", n0, n1)
+        angle = np.arctan2(sin, cos)
+        flat = (np.abs(sin) <= 1e-12) & (cos < 0.0)
+        angle[flat] = np.where(self.mountain[flat], -np.pi, np.pi)
+        out = np.zeros(len(self.edges))
+        out[self.interior] = angle
+        return out
+
+    def fields(self, positions: np.ndarray, percent: float) -> dict:
+        """The `FIELDS` of one state (see `frame_fields`)."""
+        from .model import vertex_mean
+
+        x = np.asarray(positions, dtype=np.float64)
+        e = self.edges
+        strain = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1) / self.rest - 1.0
+        angle = self.fold_angles(x)
+        target = np.where(self.fold, percent * self.full, self.rest_angle)
+        # the error of an angle past +-pi is measured the short way round
+        err = np.abs(np.angle(np.exp(1j * (angle - target))))
+        return {
+            "fold_angle_deg": np.degrees(angle),
+            "fold_angle_error_deg": np.where(self.has_target, np.degrees(err), 0.0),
+            "bar_strain": strain,
+            "vertex_strain": vertex_mean(len(x), e, np.abs(strain)),
+            "displacement": x - self.mesh.vertices_3d,
+        }
 
 
 def frame_fields(mesh, positions: np.ndarray, percent: float) -> dict:
@@ -236,23 +300,7 @@ def frame_fields(mesh, positions: np.ndarray, percent: float) -> dict:
     Returns
     -------
     dict
-        name -> ndarray (n_edges,) or (n, 3) / (n,), as in `FIELDS`.
+        name -> ndarray (n_edges,) or (n, 3) / (n,), as in `FIELDS`.  For
+        many states of one mesh, `MeshGeometry` shares the set-up.
     """
-    from .model import vertex_mean
-
-    x = np.asarray(positions, dtype=np.float64)
-    x0 = mesh.vertices_3d
-    e = mesh.edges
-    l0 = np.linalg.norm(x0[e[:, 1]] - x0[e[:, 0]], axis=1)
-    strain = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1) / l0 - 1.0
-    angle = mesh.measured_fold_angles(x)
-    target, has = target_angles(mesh, percent)
-    # the error of an angle past +-pi is measured the short way round
-    err = np.abs(np.angle(np.exp(1j * (angle - target))))
-    return {
-        "fold_angle_deg": np.degrees(angle),
-        "fold_angle_error_deg": np.where(has, np.degrees(err), 0.0),
-        "bar_strain": strain,
-        "vertex_strain": vertex_mean(len(x), e, np.abs(strain)),
-        "displacement": x - x0,
-    }
+    return MeshGeometry(mesh).fields(positions, percent)

@@ -49,6 +49,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from studies.data import data_dir
+from studies.figures import thumbnail_png_b64
 from studies.report import DPI, Claim, fmt, save_figure, write_report_md
 
 NAME = "corpus"
@@ -114,34 +115,6 @@ def points(config: dict) -> list[dict]:
     return [{"pattern": f, **{k: config[k] for k in keys}} for f in pattern_files(config)]
 
 
-def _thumbnail(positions: np.ndarray, faces: np.ndarray, px: int) -> str:
-    """Base64 PNG of the folded mesh (matplotlib 3D, Agg), shaded by facet normal."""
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-
-    dpi = 100
-    fig = Figure(figsize=(px / dpi, px / dpi), dpi=dpi)
-    ax = fig.add_axes((0, 0, 1, 1), projection="3d")
-    x = positions - positions.mean(axis=0)
-    tri = x[faces]
-    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-    light = np.array([0.3, -0.4, 0.87])
-    shade = 0.35 + 0.65 * np.abs(n @ light)
-    colors = np.column_stack([0.25 + 0.6 * shade, 0.45 + 0.5 * shade, 0.9 * shade + 0.1,
-                              np.ones_like(shade)]).clip(0, 1)
-    ax.add_collection3d(Poly3DCollection(tri, facecolors=colors, edgecolors="none"))
-    r = float(np.abs(x).max()) or 1.0
-    ax.set_xlim(-r, r)
-    ax.set_ylim(-r, r)
-    ax.set_zlim(-r, r)
-    ax.set_box_aspect((1, 1, 1))
-    ax.view_init(elev=30, azim=-60)
-    ax.set_axis_off()
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
 def _fold_row(bh, mesh, percent: float, point: dict) -> tuple[dict, object]:
     """Fold ``mesh`` at ``percent`` on the default path; the row of numbers and the Result (or None)."""
     from barhinge.errors import BarhingeError
@@ -191,7 +164,7 @@ def compute_point(point: dict) -> dict:
     for p in point["percents"]:
         row, res = _fold_row(bh, mesh, p, point)
         if res is not None and p == top and row["finite"]:
-            row["thumbnail_png_b64"] = _thumbnail(res.positions, np.asarray(mesh.faces), point["thumbnail_px"])
+            row["thumbnail_png_b64"] = thumbnail_png_b64(mesh, res.positions, point["thumbnail_px"])
         out["folds"].append(row)
     return out
 

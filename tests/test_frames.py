@@ -139,6 +139,26 @@ def test_frame_fields_agree_with_the_model(folded):
     assert set(f) == set(FIELDS)
 
 
+def test_vectorised_fold_angles_agree_with_the_pattern(folded):
+    """MeshGeometry's angles (one cross product per triangle) against CreasePattern.measured_fold_angles."""
+    from barhinge.frames import MeshGeometry
+
+    _, result = folded
+    geometry = MeshGeometry(result.mesh)
+    for x in result.frames.positions:
+        assert np.abs(geometry.fold_angles(x) - result.mesh.measured_fold_angles(x)).max() < 1e-12
+    # a crease folded flat onto itself (normals opposite): the coordinates cannot tell +-180 deg apart,
+    # the angle takes the sign of the crease's target, as measured_fold_angles does
+    for target in (-np.pi, np.pi):
+        mesh = bh.triangulate(patterns.single_crease(1.0, target))
+        x = mesh.vertices_3d.copy()
+        right = x[:, 0] > 0.5 + 1e-9
+        x[right, 0] = 1.0 - x[right, 0]  # the right half turned 180 deg about the crease x = 1/2
+        crease = np.flatnonzero(np.isin(mesh.assignments, ("M", "V")))
+        got = MeshGeometry(mesh).fold_angles(x)
+        assert np.allclose(got[crease], target) and np.allclose(got, mesh.measured_fold_angles(x))
+
+
 def test_fold_angle_error_on_the_flat_sheet_is_the_target():
     """Flat sheet at percent p: the error of a mountain or valley is p x its full angle, 0 on facets."""
     mesh = bh.triangulate(patterns.miura(2, 2))

@@ -39,7 +39,7 @@ from importlib import resources
 import numpy as np
 
 from ..errors import PatternError
-from ..frames import Frames, frame_fields, frames_of
+from ..frames import Frames, MeshGeometry, frames_of, triangle_sides
 from ..result import Result
 from . import register_writer
 
@@ -101,12 +101,11 @@ def page_data(mesh, frames: Frames, title: str = "", subtitle: str = "", maps: d
     span = np.where(hi > lo, hi - lo, 1.0)
     q = np.rint(65535.0 * (pos - lo) / span).astype(np.uint16)
     edges = mesh.edges
-    index = {tuple(sorted(e)): i for i, e in enumerate(edges.tolist())}
-    sides = np.array([[index[tuple(sorted((f[a], f[(a + 1) % 3])))] for a in range(3)] for f in tri.tolist()],
-                     dtype=np.int64).reshape(-1, 3)
+    sides = triangle_sides(mesh)
     strain, error = [], []
+    geometry = MeshGeometry(mesh)
     for i in range(len(frames)):
-        f = frame_fields(mesh, pos[i], frames.percents[i])
+        f = geometry.fields(pos[i], frames.percents[i])
         strain.append(f["vertex_strain"][tri].mean(axis=1))
         error.append(f["fold_angle_error_deg"][sides].max(axis=1))
     entries = {

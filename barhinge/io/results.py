@@ -52,15 +52,15 @@ import numpy as np
 
 from ..certificate import STATUSES, Certificate
 from ..errors import PatternError
-from ..frames import Frames, frame_fields, frames_of
+from ..frames import Frames, MeshGeometry, frames_of, triangle_sides
 from ..result import Result
 from . import register_writer
 from .fold import RADIANS_KEY, fold_to_pattern, parse_json, pattern_to_fold, resolve_frame
 
 
-def _state_fields(result: Result, frames: Frames, i: int) -> dict:
+def _state_fields(result: Result, frames: Frames, i: int, geometry: MeshGeometry) -> dict:
     """`FIELDS` of frame ``i``; the final frame takes the result's own (tracked) angles and strains."""
-    f = frame_fields(result.mesh, frames.positions[i], frames.percents[i])
+    f = geometry.fields(frames.positions[i], frames.percents[i])
     if i == len(frames) - 1 and np.array_equal(frames.positions[i], result.positions):
         f["fold_angle_deg"] = np.degrees(result.fold_angles)
         f["bar_strain"] = np.asarray(result.bar_strain, dtype=float)
@@ -68,8 +68,8 @@ def _state_fields(result: Result, frames: Frames, i: int) -> dict:
     return f
 
 
-def _folded_frame(result: Result, frames: Frames, i: int) -> dict:
-    f = _state_fields(result, frames, i)
+def _folded_frame(result: Result, frames: Frames, i: int, geometry: MeshGeometry) -> dict:
+    f = _state_fields(result, frames, i, geometry)
     angle = np.radians(f["fold_angle_deg"])
     wrapped = np.angle(np.exp(1j * angle))
     out = {
@@ -199,7 +199,8 @@ def write_result_fold(result: Result, path, indent: int | None = None) -> None:
     data = pattern_to_fold(result.mesh)
     data.setdefault("file_classes", ["singleModel"] + (["animation"] if len(frames) > 1 else []))
     data.setdefault("frame_classes", ["creasePattern"])
-    data["file_frames"] = [_folded_frame(result, frames, i) for i in range(len(frames))]
+    geometry = MeshGeometry(result.mesh)
+    data["file_frames"] = [_folded_frame(result, frames, i, geometry) for i in range(len(frames))]
     try:
         text = json.dumps(data, indent=indent, allow_nan=False)
     except ValueError as exc:
@@ -268,9 +269,7 @@ def _meshio_mesh(mesh, positions, fields=None):
         return meshio.Mesh(x, cells)
     edges = mesh.edges
     strain = fields["bar_strain"]
-    index = {tuple(sorted(e)): i for i, e in enumerate(edges.tolist())}
-    sides = np.array([[index[tuple(sorted((f[a], f[(a + 1) % 3])))] for a in range(3)] for f in tri.tolist()],
-                     dtype=np.int64).reshape(-1, 3)
+    sides = triangle_sides(mesh)
     zero = np.zeros(len(tri))
     cells.append(("line", edges))
     cell_data = {
@@ -307,7 +306,7 @@ def write_result_mesh(result: Result, path, **options) -> None:
     if with_fields:
         frames = Frames("percent", [result.percent], np.asarray(result.positions, dtype=float)[None],
                         result.percent, [result.certificate])
-        fields = _state_fields(result, frames, 0)
+        fields = _state_fields(result, frames, 0, MeshGeometry(result.mesh))
     m = _meshio_mesh(result.mesh, result.positions, fields)
     if ext == ".xdmf":
         options.setdefault("data_format", "XML")
@@ -339,12 +338,13 @@ def write_result_pvd(result: Result, path) -> None:
         os.makedirs(folder, exist_ok=True)
     except OSError as exc:
         raise PatternError(f"{src}: cannot create the folder {folder}: {exc.strerror or exc}") from None
+    geometry = MeshGeometry(result.mesh)
     root = ET.Element("VTKFile", type="Collection", version="0.1", byte_order="LittleEndian")
     collection = ET.SubElement(root, "Collection")
     for i in range(len(frames)):
         name = f"{stem}_{i:04d}.vtu"
         piece = os.path.join(folder, name)
-        _write_meshio(piece, _meshio_mesh(result.mesh, frames.positions[i], _state_fields(result, frames, i)))
+        _write_meshio(piece, _meshio_mesh(result.mesh, frames.positions[i], _state_fields(result, frames, i, geometry)))
         if frames.certificates[i] is not None:
             _vtu_field_data(piece, frames.certificates[i])
         ET.SubElement(collection, "DataSet", timestep=repr(float(frames.values[i])), group="", part="0",
