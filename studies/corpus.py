@@ -76,7 +76,7 @@ CONFIG = {
     "percents": [0.25, 0.5, 0.75, 1.0],
     "tol": 1e-8,
     "time_limit": 10.0,
-    "thumbnail_px": 160,
+    "thumbnail_px": 312,
 }
 QUICK_CONFIG = {
     **CONFIG,

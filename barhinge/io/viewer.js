@@ -70,7 +70,7 @@
     decode(state.frame);
     const W = canvas.width, H = canvas.height;
     const cy = Math.cos(state.yaw), sy = Math.sin(state.yaw), cp = Math.cos(state.pitch), sp = Math.sin(state.pitch);
-    const s = state.zoom * 0.42 * Math.min(W, H) / radius;
+    const s = state.zoom * 0.48 * Math.min(W, H) / radius;
     for (let i = 0; i < n; i++) {
       const x = X[3 * i] - center[0], y = X[3 * i + 1] - center[1], z = X[3 * i + 2] - center[2];
       const x1 = cy * x - sy * y, y1 = sy * x + cy * y;           // yaw about z
