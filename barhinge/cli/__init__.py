@@ -21,7 +21,7 @@ exit status:
   {EXIT_DIVERGED}    fold: the solver diverged (nothing written)
   {EXIT_INTERRUPTED}  interrupted by Ctrl-C (fold: the state reached is written)"""
 
-DESCRIPTION = ("barhinge: bar-and-hinge origami simulation. Read, convert and fold crease "
+DESCRIPTION = ("barhinge: bar-and-hinge origami simulation. Read, convert, fold and view crease "
                "patterns; each subcommand has --help.")
 
 #: Subcommand modules; each defines ``add_parser(subparsers)`` and ``run(args) -> int``.

@@ -250,7 +250,7 @@ def read_result_frames(path):
         x = fold_to_pattern(data, k, src).vertices_3d
         if len(x) != mesh.n_vertices:
             raise PatternError(f"{src}: frame {k} has {len(x)} vertices, the key frame {mesh.n_vertices}")
-        values.append(float(f.get("barhinge:value", k)) if param != "step" or "barhinge:value" in f else k)
+        values.append(float(f.get("barhinge:value", k)))
         positions.append(x)
         percents.append(float(f.get("barhinge:percent", 1.0)))
         c = f.get("barhinge:certificate")

@@ -31,6 +31,7 @@
                   playing: null, draws: 0 };
 
   const X = new Float64Array(3 * n), V = new Float64Array(3 * n);
+  const palette = new Array(64 + 256 * 32);  // fill colours by (paper side or map value, shade)
   function decode(k) {
     const q = frames[k];
     for (let i = 0; i < n; i++)
@@ -109,11 +110,14 @@
         const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
         const len = Math.hypot(nx, ny, nz) || 1;
         const facing = -ny / len;            // > 0: the front (counterclockwise) side faces the viewer
-        const shade = 0.45 + 0.55 * Math.abs(facing);
-        let rgb;
-        if (q) rgb = rampRGB(q[it] / 255, shade);
-        else rgb = (facing >= 0 ? D.front : D.back).map(v => v / 255 * shade);
-        const col = "rgb(" + rgb.map(v => Math.round(255 * v)).join(",") + ")";
+        const level = Math.round(31 * Math.abs(facing));  // 32 shades: the colour strings are cached
+        const key = q ? 64 + 32 * q[it] + level : (facing >= 0 ? 0 : 32) + level;
+        let col = palette[key];
+        if (col === undefined) {
+          const shade = 0.45 + 0.55 * level / 31;
+          const rgb = q ? rampRGB(q[it] / 255, shade) : (facing >= 0 ? D.front : D.back).map(v => v / 255 * shade);
+          col = palette[key] = "rgb(" + rgb.map(v => Math.round(255 * v)).join(",") + ")";
+        }
         ctx.fillStyle = col; ctx.strokeStyle = col; ctx.lineWidth = 0.6;
         ctx.beginPath();
         ctx.moveTo(px(a), py(a)); ctx.lineTo(px(b), py(b)); ctx.lineTo(px(c), py(c)); ctx.closePath();
