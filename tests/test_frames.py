@@ -20,7 +20,7 @@ from barhinge import CreasePattern, Model, Scene, patterns
 from barhinge.cli import main
 from barhinge.errors import PatternError
 from barhinge.frames import FIELDS, Frames, fold_sequence, frame_fields, frames_of
-from barhinge.io.results import read_certificate, read_result_frames
+from barhinge.io.results import read_certificate, read_pvd, read_result_frames
 
 FILE_KEYS = {"file_spec", "file_creator", "file_author", "file_title", "file_description",
              "file_classes", "file_frames"}
@@ -225,10 +225,10 @@ def test_pvd_time_series_opens_with_meshio(folded, tmp_path):
     _, result = folded
     out = tmp_path / "miura.pvd"
     bh.save(result, out)
-    sets = list(ET.parse(out).getroot().iter("DataSet"))
-    assert [float(s.get("timestep")) for s in sets] == pytest.approx(result.frames.values.tolist())
-    for k, s in enumerate(sets):
-        m = meshio.read(tmp_path / s.get("file"))
+    series = read_pvd(out)
+    assert [t for t, _ in series] == pytest.approx(result.frames.values.tolist())
+    assert len(list((tmp_path / "miura_frames").glob("*.vtu"))) == 5
+    for k, (_, m) in enumerate(series):
         assert np.allclose(m.points, result.frames.positions[k])
         assert {"barhinge:bar_strain", "barhinge:fold_angle_deg", "barhinge:fold_angle_error_deg"} <= set(m.cell_data)
         assert {"barhinge:vertex_strain", "displacement"} <= set(m.point_data)

@@ -24,7 +24,8 @@ Field names carry their unit and are the same in every format
   XDMF is written with inline XML data.
 * ``.pvd``: a ParaView time series, one such VTU per frame in the folder
   ``NAME_frames/`` beside it, the time of a frame its parameter value
-  (fold percent as a fraction, load factor or step).
+  (fold percent as a fraction, load factor or step); `read_pvd` reads it back
+  with meshio.
 * ``.obj`` / ``.stl``: the folded triangle surface.
 
 Every format records the convergence status: the FOLD frames with a
@@ -355,6 +356,28 @@ def write_result_pvd(result: Result, path) -> None:
                       + ("" if cert is None else f"; final state {_status_line(cert)}") + " ")
     root.insert(0, note)
     ET.ElementTree(root).write(src, encoding="utf-8", xml_declaration=True)
+
+
+def read_pvd(path) -> list:
+    """A ParaView time series (.pvd) read with meshio: ``[(time, meshio.Mesh), ...]`` in file order.
+
+    meshio reads each VTU piece; the collection file itself (which meshio has
+    no reader for) is parsed here.
+
+    Raises
+    ------
+    PatternError
+        Unreadable collection or piece.
+    """
+    import meshio
+
+    src = os.fspath(path)
+    try:
+        sets = list(ET.parse(src).getroot().iter("DataSet"))
+        folder = os.path.dirname(os.path.abspath(src))
+        return [(float(s.get("timestep")), meshio.read(os.path.join(folder, s.get("file")))) for s in sets]
+    except (OSError, ET.ParseError, TypeError, ValueError) as exc:
+        raise PatternError(f"{src}: cannot read the time series: {exc}") from None
 
 
 register_writer(".fold", Result, write_result_fold)
