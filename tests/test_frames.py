@@ -85,6 +85,10 @@ def check_fold_12(data: dict) -> int:
         assert len(flat["edges_assignment"]) == m and set(flat["edges_assignment"]) <= ASSIGNMENTS
         a = flat["edges_foldAngle"]
         assert len(a) == m and all(isinstance(v, (int, float)) and -180 <= v <= 180 for v in a)
+        # the sign matches the assignment: mountains <= 0 <= valleys (to round-off), borders 0; facet
+        # and join edges of a bar-and-hinge state bend with the facets, so their angles are the bending
+        for v, c in zip(a, flat["edges_assignment"]):
+            assert (c != "M" or v <= 1e-6) and (c != "V" or v >= -1e-6) and (c != "B" or v == 0), (i, c, v)
         for key, value in flat.items():  # parallel arrays have one entry per element
             for prefix, count in (("vertices_", n), ("edges_", m), ("faces_", len(flat["faces_vertices"]))):
                 if key.startswith(prefix) and isinstance(value, list):

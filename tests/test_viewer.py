@@ -176,8 +176,10 @@ def test_an_extra_map_such_as_a_contact_gap_joins_the_switch(browser, tmp_path):
     frames = Frames("percent", [0.0, 0.5], np.stack([x, x + [0.0, 0.0, 0.1]]), [0.0, 0.5])
     gap = np.stack([np.zeros(len(x)), np.linspace(0.0, 2.0, len(x))])
     out = tmp_path / "gap.html"
-    write_html(mesh, frames, out, "gap", maps={"contact_gap": ("contact gap", "mm", gap)})
+    title = "gap </script><!-- <b>"  # text that would end or change the script element if not escaped
+    write_html(mesh, frames, out, title, maps={"contact_gap": ("contact gap", "mm", gap)})
     p = Page(browser, out)
+    assert p.page.locator("#title").inner_text().startswith(title)
     assert p.page.locator("#certificate").inner_text().startswith("frame not certified")
     p.page.select_option("#colour", "contact_gap")
     text = p.page.locator("#legend").inner_text()

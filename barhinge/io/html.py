@@ -140,8 +140,8 @@ def page(data: dict) -> str:
     pkg = resources.files(__package__)
     template = pkg.joinpath("viewer.html").read_text(encoding="utf-8")
     script = pkg.joinpath("viewer.js").read_text(encoding="utf-8")
-    # JSON inside <script>: "</" would end the element
-    blob = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
+    # JSON inside <script>: no "<" at all ("</script" would end the element, "<!--" change its parsing)
+    blob = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("<", "\\u003c")
     return (template.replace("__TITLE__", html.escape(data["title"] or "barhinge"))
             .replace("__SCRIPT__", script).replace("__DATA__", blob))
 
