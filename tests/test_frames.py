@@ -279,6 +279,16 @@ def test_frames_refuse_bad_shapes_and_counts(folded):
         fold_sequence(model, result, 1)
 
 
+@pytest.mark.parametrize("ext", ["fold", "pvd", "html", "vtu"])
+def test_a_result_without_a_mesh_is_refused_by_name(folded, tmp_path, ext):
+    import dataclasses
+
+    _, result = folded
+    bare = dataclasses.replace(result, mesh=None)
+    with pytest.raises(PatternError, match="no crease-pattern mesh"):
+        bh.save(bare, tmp_path / f"r.{ext}")
+
+
 def test_cli_frames_option(tmp_path, capsys):
     from studies.data import data_dir
 

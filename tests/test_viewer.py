@@ -210,6 +210,12 @@ def test_view_refuses_options_that_do_not_apply(pages, tmp_path, capsys):
     assert ".html" in capsys.readouterr().err
 
 
+def test_view_writes_name_html_in_the_current_folder(pages, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["view", str(pages["fold"].with_name("bird.fold"))]) == 0
+    assert (tmp_path / "bird.html").stat().st_size > 10_000
+
+
 def test_view_folds_a_pattern(tmp_path, capsys):
     out = tmp_path / "bird.html"
     assert main(["view", str(BIRD), "--frames", "3", "-o", str(out)]) == 0

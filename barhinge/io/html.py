@@ -169,6 +169,9 @@ def write_result_html(result: Result, path, title: str | None = None, maps: dict
         Extra per-vertex colour maps (`page_data`), one row per frame of
         `barhinge.frames.frames_of` (result).
     """
+    from .results import need_mesh
+
+    need_mesh(result, path)
     frames = frames_of(result)
     mesh = result.mesh
     name = title if title is not None else (os.path.basename(mesh.source) if mesh.source else "barhinge result")
