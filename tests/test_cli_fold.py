@@ -83,7 +83,7 @@ def test_output_is_written_and_loads_back(capsys, tmp_path, ext):
         m = meshio.read(out_path)
         assert np.abs(m.points - r.positions).max() < 1e-9
         assert np.abs(m.point_data["barhinge:vertex_strain"] - r.vertex_strain).max() < 1e-12
-        assert {"barhinge:strain", "barhinge:fold_angle"} <= set(m.cell_data)
+        assert {"barhinge:bar_strain", "barhinge:fold_angle_deg"} <= set(m.cell_data)
 
 
 def test_max_steps_and_tol_are_honoured(capsys):
@@ -141,7 +141,7 @@ def test_percent_outside_the_unit_interval_is_refused_with_a_hint(capsys):
     ("{tmp}/no/such/folder/r.fold", "the folder {tmp}/no/such/folder does not exist"),
     ("{tmp}", "it is a directory"),
     ("{tmp}/sub/", "it is a directory"),
-    ("{tmp}/r.xyz123", "cannot save a Result as '.xyz123'; known: .fold, .obj, .stl, .vtu, .xdmf"),
+    ("{tmp}/r.xyz123", "cannot save a Result as '.xyz123'; known: .fold, .html, .obj, .pvd, .stl, .vtu, .xdmf"),
 ])
 def test_output_path_is_checked_before_the_pattern_is_read(capsys, tmp_path, output, message):
     (tmp_path / "sub").mkdir()
