@@ -25,6 +25,26 @@ Supports
   reference is Navier's series for that rectangle at the probe node (load at
   the same node).
 
+Point load
+----------
+The unit force at the probe node is the lattice's exact image of the
+continuum's point force (a nodal force is the consistent load of a delta at a
+node of piecewise-linear facets), and the Kirchhoff deflection under it is
+finite (w ~ P r^2 log r / (8 pi D) near the load; Timoshenko &
+Woinowsky-Krieger 1959 §34-35).  The error at the load node is then the
+plate's first-order discretisation and boundary error plus a local error of
+the singular source (the lattice's and the continuum's r^2 log r differ in
+the cells around the load), which falls faster than h (measured below) and
+may have the other sign.  For the simply supported equilateral rectangle the
+study splits the two with a second probe ``far_offset`` above the load.
+Measured (n = 32, 64, 128, 256): error at the load -0.325, -0.306, -0.195,
+-0.110 %; at the far node -0.773, -0.455, -0.244, -0.127 % (order 0.92 over
+the finest three); local part +0.45, +0.15, +0.049, +0.017 % (order about
+1.5 per halving).  With the
+common meshes n <= 128 the two cancel and the fitted order at the load is
+0.37; this sweep is refined to n = 256 (config ``refine``), where the three
+finest meshes give 0.74 and the last halving 0.83.
+
 What the families converge to
 -----------------------------
 The energy density of the hinges on a flat mesh bent to z = x^T S x / 2,
@@ -93,6 +113,17 @@ CONFIG = {
     "families": list(FAMILIES),
     "cases": [list(c) for c in CASES],
     "n": [8, 16, 32, 64, 128],
+    # extra meshes of one case, "family|support|load": the simply supported
+    # equilateral point load is pre-asymptotic up to n = 128.  Measured (study
+    # docstring, "Point load"): the error at the load node is the first-order
+    # error of the whole plate (-0.24 %, -0.13 % at n = 128, 256 at the node 0.1
+    # above the load) plus a local error of the singular source of the opposite
+    # sign (+0.45, +0.15, +0.05, +0.017 % at n = 32 ... 256, order ~1.5); with
+    # n <= 128 the two cancel and the fitted order is 0.37.
+    "refine": {"equilateral|simply_supported|point": [256]},
+    # far probe of a point load (offset along y from the load node), where the
+    # local error of the source is absent: the decomposition above
+    "far_offset": 0.1,
     "ghost": 2,
     # Argyris element size of the predicted limits (and the h of the FE-error check)
     "limit_h": [0.1, 0.05],
@@ -114,8 +145,14 @@ CONFIG = {
 #: equilateral point-load error changes sign between n = 16 and 32) and the
 #: Argyris meshes are twice as coarse, so the order, finest-mesh and Argyris
 #: claims are not checked (not loosened); the Morley-order and density claims are.
-QUICK_CONFIG = {**CONFIG, "n": [8, 16, 32], "limit_h": [0.2, 0.1], "morley_h": [0.25, 0.125, 0.0625],
-                "asymptotic": False}
+QUICK_CONFIG = {**CONFIG, "n": [8, 16, 32], "refine": {}, "limit_h": [0.2, 0.1],
+                "morley_h": [0.25, 0.125, 0.0625], "asymptotic": False}
+
+
+def meshes(config: dict, family: str, support: str, load: str) -> list[int]:
+    """Mesh parameters n of one sweep: ``config['n']`` and the case's ``refine`` entries, ascending."""
+    extra = config.get("refine", {}).get(f"{family}|{support}|{load}", [])
+    return sorted({int(n) for n in list(config["n"]) + list(extra)})
 
 
 # --------------------------------------------------------------------------- meshes
@@ -154,9 +191,12 @@ def plate_sheet(family: str, n: int, support: str, ghost: int):
 def compute_point(point: dict) -> dict:
     """Centre-deflection coefficient of one bar-and-hinge plate (module doc).
 
-    Point keys: family, support, load, n, ghost, E, nu, t.  Returns the
-    coefficient ``c``, the probe node position, the plate side ``b``, mesh sizes
-    and the Kirchhoff reference ``c_kirchhoff`` for that plate and probe.
+    Point keys: family, support, load, n, ghost, E, nu, t, far_offset.  Returns
+    the coefficient ``c``, the probe node position, the plate side ``b``, mesh
+    sizes and the Kirchhoff reference ``c_kirchhoff`` for that plate and probe;
+    for a point load on the simply supported equilateral rectangle also the
+    deflection coefficient ``c_far`` at the node nearest ``far_offset`` above
+    the load and its Navier reference ``c_far_kirchhoff`` (load at the probe).
     """
     import barhinge as bh
     from barhinge.solvers.linear import linear_response
@@ -186,23 +226,28 @@ def compute_point(point: dict) -> dict:
     D = preset.D
     c = float(u[probe, 2] * D)
     px, py = float(x[probe, 0]), float(x[probe, 1])
+    extra = {}
     if support == "simply_supported" and b != 1.0:
         if load == "uniform":
             ref = float(cf.navier_uniform(np.array(px), np.array(py), 1.0, b, 1.0, 1.0)[0])
         else:
             ref = float(cf.navier_point(np.array(px), np.array(py), 1.0, b, 1.0, 1.0, px, py, terms=799))
+            far = int(np.argmin(np.linalg.norm(x - [px, py + float(point["far_offset"])], axis=1)))
+            fx, fy = float(x[far, 0]), float(x[far, 1])
+            extra = {"c_far": float(u[far, 2] * D), "far": [fx, fy], "c_far_kirchhoff": float(
+                cf.navier_point(np.array(fx), np.array(fy), 1.0, b, 1.0, 1.0, px, py, terms=799))}
     else:
         ref = float(cf.square_plate_coefficient(support, load))
     return {"c": c, "c_kirchhoff": ref, "probe": [px, py], "b": b, "h": 1.0 / n,
-            "n_nodes": int(len(x)), "n_free": int(inside.sum()), "n_hinges": int(len(model.hinges))}
+            "n_nodes": int(len(x)), "n_free": int(inside.sum()), "n_hinges": int(len(model.hinges)), **extra}
 
 
 def points(config: dict) -> list[dict]:
     """The main sweep: every family x case x n."""
     return [
-        {"family": f, "support": s, "load": ld, "n": int(n), "ghost": config["ghost"],
-         "E": config["E"], "nu": config["nu"], "t": config["t"]}
-        for f in config["families"] for s, ld in config["cases"] for n in config["n"]
+        {"family": f, "support": s, "load": ld, "n": n, "ghost": config["ghost"],
+         "E": config["E"], "nu": config["nu"], "t": config["t"], "far_offset": config["far_offset"]}
+        for f in config["families"] for s, ld in config["cases"] for n in meshes(config, f, s, ld)
     ]
 
 
@@ -510,11 +555,23 @@ def run(config: dict, map_points) -> dict:
             lim_fe_err = (abs(lim[(f, s, ld, h_fine)] / lim[(f, s, ld, max(config["limit_h"]))] - 1)
                           if f != "equilateral" else 0.0)
             key = f"{f}_{s}_{ld}"
+            # the order over the three finest meshes of config["n"] alone (shown beside a refined case's)
+            main = np.array([p["n"] in config["n"] for p in pts
+                             if (p["family"], p["support"], p["load"]) == (f, s, ld)])
+            far = {}
+            if all("c_far" in r for r in rows):
+                err_far = np.array([r["c_far"] / r["c_far_kirchhoff"] - 1.0 for r in rows])
+                far = {"error_far": err_far.tolist(), "local": (err_l - err_far).tolist(),
+                       "order_far": _order(h[-3:], err_far[-3:]),
+                       "far": [r["far"] for r in rows], "c_far": [r["c_far"] for r in rows],
+                       "c_far_kirchhoff": [r["c_far_kirchhoff"] for r in rows]}
             sweeps[key] = {
                 "family": f, "support": s, "load": ld, "n": [r["n_nodes"] for r in rows],
                 "h": h.tolist(), "c": c.tolist(), "c_kirchhoff": c_k.tolist(), "c_limit": c_lim.tolist(),
                 "error_kirchhoff": err_k.tolist(), "error_limit": err_l.tolist(),
                 "order": _order(h[-3:], err_l[-3:]), "order_all": _order(h, err_l),
+                "refined": bool(main.sum() < len(rows)),
+                "order_unrefined": _order(h[main][-3:], err_l[main][-3:]), **far,
                 "extrapolated_error": extrap,
                 "limit_vs_kirchhoff": float(c_lim[-1] / c_k[-1] - 1.0), "limit_fe_change": lim_fe_err,
                 "probe": [r["probe"] for r in rows], "b": [r["b"] for r in rows],
@@ -651,10 +708,48 @@ def report(doc: dict, out_dir: Path) -> None:
         "outer wing is fixed, a boundary layer one cell wide. Simply supported plates have no such layer "
         "and converge at first to second order.",
         "",
-        "The order is claimed for every case with the same criterion.  The simply supported equilateral "
-        "point load's error changes sign between h = 1/16 and 1/32 (see its row): its three finest meshes "
-        "may still be pre-asymptotic, which the order claim then reports as a failure rather than hiding.",
+        "The order is claimed for every case with the same criterion, over the three finest meshes of "
+        "each sweep; a sweep refined past the common meshes (config `refine`) shows which.",
         "",
+    ]
+    for key, sw in r["sweeps"].items():
+        if "error_far" not in sw:
+            continue
+        lines += [
+            f"### Point load at the load node: {key}",
+            "",
+            ("The error at the load node is split into the error at a node "
+             f"{fmt(cfg['far_offset'])} above the load (no local term of the source; the plate's own "
+             "discretisation and boundary error) and the rest, the local error of the singular source "
+             "(the Kirchhoff deflection under a point force is finite, w ~ P r^2 log r / (8 pi D) near it, "
+             "Timoshenko & Woinowsky-Krieger 1959 §34-35; a nodal force is the lattice's exact image of it, "
+             "so the load is applied as in the continuum). Navier's series is the reference at both nodes."),
+            "",
+            "| h | error at the load | error at the far node | local (difference) |",
+            "| --- | --- | --- | --- |",
+        ]
+        for i, h in enumerate(sw["h"]):
+            lines.append(f"| {fmt(h)} | {fmt(100 * sw['error_limit'][i], 3)} % | "
+                         f"{fmt(100 * sw['error_far'][i], 3)} % | {fmt(100 * sw['local'][i], 3)} % |")
+        loc = np.abs(np.asarray(sw["local"]))
+        steps = ", ".join(fmt(np.log2(loc[i - 1] / loc[i]), 3) for i in range(len(loc) - 2, len(loc)))
+        lines += [
+            "",
+            f"Order over the three finest meshes: {fmt(sw['order'], 3)} at the load node, "
+            f"{fmt(sw['order_far'], 3)} at the far node; the local part's order over the two finest "
+            f"halvings: {steps}."
+            + (f" Over the three finest meshes of the common sweep only (n <= {max(cfg['n'])}) the fitted "
+               f"order at the load node is {fmt(sw['order_unrefined'], 3)}: there the local part, of the "
+               "other sign and falling faster than h, cancels much of the first-order part, so those meshes "
+               "are pre-asymptotic for this case and its sweep is refined once more (config `refine`)."
+               if sw["refined"] else "")
+            + (" The boundary is not the cause (the far node converges at first order, as the uniform load "
+               "does), nor is the reference (Navier's series at 799 terms is within 1e-6 of the Levy series "
+               "of fem_reference.closed_forms at the centre)." if cfg["asymptotic"] else
+               " These quick-mode meshes are pre-asymptotic; the full configuration's are read."),
+            "",
+        ]
+    lines += [
         "## FE references",
         "",
         "| case | Timoshenko / series | Argyris | Morley h | Morley c | Morley order |",

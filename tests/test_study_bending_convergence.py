@@ -136,3 +136,37 @@ def test_sweeps_against_their_predicted_limits(doc):
         # at the size of limit / Kirchhoff - 1 while the error against the limit shrinks
         assert abs(r["error_kirchhoff"][-1]) > 0.5 * abs(r["limit_vs_kirchhoff"])
         assert abs(r["error_limit"][-1]) < abs(r["error_limit"][0]) / 3
+
+
+def test_refine_adds_meshes_to_one_case_only():
+    """config['refine'] extends one sweep past the common meshes, ascending, and no other."""
+    cfg = {**bc.CONFIG, "n": [8, 16], "refine": {"equilateral|simply_supported|point": [64, 16]}}
+    assert bc.meshes(cfg, "equilateral", "simply_supported", "point") == [8, 16, 64]
+    assert bc.meshes(cfg, "equilateral", "simply_supported", "uniform") == [8, 16]
+    assert bc.meshes(cfg, "right", "simply_supported", "point") == [8, 16]
+    pts = bc.points(cfg)
+    assert sum(p["n"] == 64 for p in pts) == 1
+    assert bc.meshes(bc.CONFIG, "equilateral", "simply_supported", "point")[-1] == 256
+
+
+def test_point_load_split_into_far_and_local_error(doc):
+    """The simply supported equilateral point load: the far node is far_offset above the load, its
+    Navier reference agrees with the reciprocal one (Maxwell-Betti: load and probe swapped), and the
+    local error of the source (load-node error minus far-node error) is positive and falls by more
+    than a factor 2 per halving (faster than the first-order plate error)."""
+    from fem_reference import closed_forms as cf
+
+    sw = doc["result"]["sweeps"]["equilateral_simply_supported_point"]
+    assert not sw["refined"]  # quick mode refines nothing
+    for i, h in enumerate(sw["h"]):
+        (px, py), (fx, fy), b = sw["probe"][i], sw["far"][i], sw["b"][i]
+        assert fx == pytest.approx(px, abs=h) and fy - py == pytest.approx(doc["config"]["far_offset"], abs=h)
+        recip = float(cf.navier_point(np.array(px), np.array(py), 1.0, b, 1.0, 1.0, fx, fy, terms=1599))
+        assert sw["c_far_kirchhoff"][i] == pytest.approx(recip, rel=1e-5)
+        far_err = sw["c_far"][i] / recip - 1.0
+        assert sw["local"][i] == pytest.approx(sw["error_limit"][i] - far_err, abs=1e-5)
+    loc = np.asarray(sw["local"])
+    assert np.all(loc > 0) and np.all(loc[1:] < loc[:-1] / 2), loc
+    for key, other in doc["result"]["sweeps"].items():
+        if key != "equilateral_simply_supported_point":
+            assert "error_far" not in other
