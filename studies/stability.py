@@ -24,6 +24,22 @@ check (below).  Each run's outcome is then counted as one of
 ``out_of_budget``, ``wrong`` (called converged, fails a check: a silent wrong
 answer) or ``crash`` (a non-project exception or a non-finite state).
 
+Determinism: every run on a sheet of at most ``repeat_max_nodes`` nodes is
+folded a second time in the same process from the same inputs; status, step
+count, message, positions and fold angles must agree bit for bit, else the
+run's outcome is ``nondeterministic`` (unless it is already wrong or a crash).
+Every budget is work, not wall time (explicit steps, Newton iterations and
+stages, the auto path's attempts without ``time_limit``), so the outcome does
+not depend on the machine's speed.  Measured on hypar at 100 %
+(2026-12-19): Newton's negative-curvature escape
+(`barhinge.solvers.newton._lowest_mode`) calls scipy's ``eigsh`` without a
+start vector, which SciPy (1.17.1 here) draws from a fresh OS-seeded generator on
+every call, so the escape direction differs in its last bits between runs;
+on this stalled continuation that decides whether the auto path's last
+attempt (``newton-many-stages``) ends at residual 3e-9 to 1e-8 (converged,
+tol 1e-8) or stalls at 6e-8.  Seeding ``eigsh`` makes the same fold identical
+bit for bit in two processes.
+
 Claims (robustness, outcomes counted and shown separately):
 
 * ``case_<family>``, one per family: no run is ``wrong`` or a ``crash``.
@@ -65,8 +81,17 @@ Cases
     ``v' = v - dt M^-1 (K x + C v), x' = x + dt v'``, with K the exact
     Hessian, C the bar dampers and M the nodal masses, crosses 1.
 ``hypar``
-    Origami Simulator's hyperbolic paraboloid (a non-developable pattern, its
-    pleats cannot fold rigidly) at 60 % and 100 %.
+    Origami Simulator's hyperbolic paraboloid at 60 % and 100 % (100 %: every
+    M/V crease driven to +-180 deg).  The pleated hypar of concentric squares
+    and diagonals cannot be folded with its creases alone and flat facets
+    (Demaine, Demaine, Hart, Price & Tachi 2011, "(Non)existence of pleated
+    folds: how paper folds between creases", Graphs and Combinatorics 27:377);
+    it folds with extra creases, which here are the triangulation's facet
+    diagonals: the largest facet-hinge angle of each converged state is
+    reported.  An equilibrium found at 100 % (seeded Lanczos, residual 9e-10)
+    has every M/V crease at its target within 1e-7 deg, bars unstrained, facet
+    diagonals folded 96 to 180 deg, and 24 zero modes (the certificate's
+    ``mechanism``): not an isolated stable state.
 ``bistable``
     The waterbomb base and a Kresling strip folded from both sides (targets
     ``+p`` and ``-p``): each run must be right on its own; the mirror
@@ -111,6 +136,10 @@ CONFIG = {
     "mesh_cells": [1, 5, 16, 50, 158],
     "mesh_explicit_steps": 100,
     "newton_max_nodes": 11000,
+    # every run on a sheet of at most this many nodes is folded twice from the same
+    # inputs and must give the same result bit for bit (outcome nondeterministic
+    # otherwise); the two largest mesh_size sheets are folded once (cost)
+    "repeat_max_nodes": 2000,
 }
 QUICK_CONFIG = {
     **CONFIG,
@@ -133,7 +162,8 @@ QUICK_CONFIG = {
 def points(config: dict) -> list[dict]:
     """One point per case instance (each may hold several runs)."""
     c = config
-    base = {"eq_tol": c["eq_tol"], "max_steps": c["explicit_max_steps"]}
+    base = {"eq_tol": c["eq_tol"], "max_steps": c["explicit_max_steps"],
+            "repeat_max_nodes": c["repeat_max_nodes"]}
     pts = [{**base, "case": "crease_180", "label": f"crease {s:+d}80 deg", "sign": s} for s in (1, -1)]
     pts.append({**base, "case": "miura_flat", "label": "Miura 3x3 at 100 %"})
     pts += [{**base, "case": "sliver", "label": f"degree-4 vertex alpha={a:g} rad", "alpha": a}
@@ -177,7 +207,7 @@ def equilibrium_residual(scene, res) -> float:
     return float(np.abs(g).max(initial=0.0) / model.force_scale())
 
 
-def _run(scene, solver: str, eq_tol: float, check=None, **opts) -> dict:
+def _fold_once(scene, solver: str, eq_tol: float, check=None, **opts) -> dict:
     """One fold, classified (module doc); ``check(res) -> (ok, value)`` for converged states."""
     import barhinge as bh
     from barhinge.errors import BarhingeError
@@ -210,6 +240,55 @@ def _run(scene, solver: str, eq_tol: float, check=None, **opts) -> dict:
     return row
 
 
+def compare_repeats(first: dict, second: dict) -> dict:
+    """Whether two folds of the same inputs gave the same result, bit for bit.
+
+    Compared: the status, the step count, the message of a stopped run, and
+    the returned positions and fold angles byte for byte.  A run stopped by a
+    project error returns no state: only its message (with the residuals it
+    prints) is compared there.
+
+    Returns
+    -------
+    dict
+        ``identical`` (bool), ``max_dx`` (largest position difference over the
+        sheet's extent, 0 when identical, None when a run returned no state) and
+        ``detail`` (what differs, "" when identical).
+    """
+    diffs = []
+    for key in ("status", "steps", "message"):
+        if first.get(key) != second.get(key):
+            diffs.append(f"{key} {first.get(key)!r} / {second.get(key)!r}"[:160])
+    r1, r2 = first.get("_result"), second.get("_result")
+    max_dx = None
+    if r1 is not None and r2 is not None:
+        x1, x2 = np.asarray(r1.positions, float), np.asarray(r2.positions, float)
+        a1, a2 = np.asarray(r1.fold_angles, float), np.asarray(r2.fold_angles, float)
+        if x1.shape != x2.shape or a1.shape != a2.shape:
+            diffs.append("state shapes differ")
+        else:
+            extent = float(np.ptp(x1, axis=0).max()) or 1.0
+            max_dx = float(np.abs(x1 - x2).max(initial=0.0)) / extent
+            if x1.tobytes() != x2.tobytes() or a1.tobytes() != a2.tobytes():
+                diffs.append(f"state differs: max |dx| = {max_dx:.3g} of the extent, max |d theta| = "
+                             f"{float(np.abs(a1 - a2).max(initial=0.0)):.3g} rad")
+    return {"identical": not diffs, "max_dx": max_dx, "detail": "; ".join(diffs)}
+
+
+def _run(scene, solver: str, p: dict, check=None, repeat: bool = True, **opts) -> dict:
+    """One fold classified (module doc), repeated once from the same inputs where ``p`` asks.
+
+    ``p['repeat_max_nodes']``: sheets with more nodes are folded once (the
+    repeat is not judged there, ``repeat`` is None in the row); ``repeat=False``
+    for runs that are not rows of the table (the time-step bisection).
+    """
+    row = _fold_once(scene, solver, p["eq_tol"], check, **opts)
+    row["repeat"] = None
+    if repeat and scene.mesh.n_vertices <= p["repeat_max_nodes"]:
+        row["repeat"] = compare_repeats(row, _fold_once(scene, solver, p["eq_tol"], check, **opts))
+    return row
+
+
 def _strip(rows: list[dict]) -> list[dict]:
     return [{k: v for k, v in r.items() if not k.startswith("_")} for r in rows]
 
@@ -223,9 +302,9 @@ def _crease_180(p):
     scene = bh.Scene(mesh, percent=1.0)
     check = lambda r: (abs(r.fold_angles[crease] - target).max() <= 1e-3,  # noqa: E731
                        abs(r.fold_angles[crease] - target).max())
-    return [_run(scene, "explicit", p["eq_tol"], check, max_steps=p["max_steps"]),
-            _run(scene, "newton", p["eq_tol"], check),
-            _run(scene, "auto", p["eq_tol"], check)]
+    return [_run(scene, "explicit", p, check, max_steps=p["max_steps"]),
+            _run(scene, "newton", p, check),
+            _run(scene, "auto", p, check)]
 
 
 def _miura_flat(p):
@@ -236,18 +315,18 @@ def _miura_flat(p):
     scene = bh.Scene(mesh, percent=1.0)
     check = lambda r: (abs(r.fold_angles[mv] - mesh.fold_angles[mv]).max() <= 1e-2,  # noqa: E731
                        abs(r.fold_angles[mv] - mesh.fold_angles[mv]).max())
-    return [_run(scene, "explicit", p["eq_tol"], check, max_steps=p["max_steps"]),
-            _run(scene, "newton", p["eq_tol"], check),
-            _run(scene, "auto", p["eq_tol"], check)]
+    return [_run(scene, "explicit", p, check, max_steps=p["max_steps"]),
+            _run(scene, "newton", p, check),
+            _run(scene, "auto", p, check)]
 
 
 def _sliver(p):
     import barhinge as bh
 
     scene = bh.Scene(bh.triangulate(bh.patterns.degree4_vertex(p["alpha"])), percent=0.5)
-    return [_run(scene, "explicit", p["eq_tol"], max_steps=p["max_steps"]),
-            _run(scene, "newton", p["eq_tol"]),
-            _run(scene, "auto", p["eq_tol"])]
+    return [_run(scene, "explicit", p, max_steps=p["max_steps"]),
+            _run(scene, "newton", p),
+            _run(scene, "auto", p)]
 
 
 def _stiffness(p):
@@ -269,10 +348,10 @@ def _stiffness(p):
         err = abs(rho_a - 2 * math.atan(math.cos(alpha) * math.tan(rho_b / 2)))
         return err <= 1.0 / r + 1e-5, err
 
-    rows = [_run(scene, "explicit", p["eq_tol"], check, max_steps=p["max_steps"])]
+    rows = [_run(scene, "explicit", p, check, max_steps=p["max_steps"])]
     tol = 1e-10
     for _ in range(5):  # round-off floor grows with the contrast: relax as fold_kinematics does
-        row = _run(scene, "newton", p["eq_tol"], check, tol=tol, step_tol=max(1e-6, tol))
+        row = _run(scene, "newton", p, check, tol=tol, step_tol=max(1e-6, tol))
         if row["status"] != "error" or "DidNotConverge" not in row["message"]:
             break
         tol *= 10.0
@@ -337,12 +416,12 @@ def _time_step(p):
     dt0 = model.dt
     rows = []
     for f in p["factors"]:
-        row = _run(scene, "explicit", p["eq_tol"], steps=p["steps"], dt=f * dt0)
+        row = _run(scene, "explicit", p, steps=p["steps"], dt=f * dt0)
         row["dt_factor"] = f
         rows.append(row)
 
     def stable(f):
-        row = _run(scene, "explicit", p["eq_tol"], steps=p["steps"], dt=f * dt0)
+        row = _run(scene, "explicit", p, repeat=False, steps=p["steps"], dt=f * dt0)
         if row["status"] in ("crashed", "nan"):
             rows.append({**row, "dt_factor": f, "bisection": True})
         return row["status"] == "budget"
@@ -363,10 +442,16 @@ def _time_step(p):
 def _hypar(p):
     import barhinge as bh
 
-    scene = bh.Scene(_load("Origami/hypar.svg"), percent=p["percent"])
-    return [_run(scene, "explicit", p["eq_tol"], max_steps=p["max_steps"]),
-            _run(scene, "newton", p["eq_tol"]),
-            _run(scene, "auto", p["eq_tol"])]
+    mesh = _load("Origami/hypar.svg")
+    scene = bh.Scene(mesh, percent=p["percent"])
+    rows = [_run(scene, "explicit", p, max_steps=p["max_steps"]),
+            _run(scene, "newton", p),
+            _run(scene, "auto", p)]
+    facet = np.asarray(mesh.assignments) == "U"  # the triangulation's diagonals: facet hinges
+    for row in rows:
+        if row["status"] == "converged":  # how far the facets bent (Demaine et al. 2011: they must)
+            row["facet_fold_max_deg"] = float(np.degrees(np.abs(row["_result"].fold_angles[facet]).max()))
+    return rows
 
 
 def _bistable(p):
@@ -377,7 +462,7 @@ def _bistable(p):
     for s in (1.0, -1.0):
         scene = bh.Scene(mesh, percent=s)
         for solver, opts in (("explicit", {"max_steps": p["max_steps"]}), ("newton", {})):
-            row = _run(scene, solver, p["eq_tol"], **opts)
+            row = _run(scene, solver, p, **opts)
             row["percent"] = s
             if row["status"] == "converged":
                 angles[(solver, s)] = row["_result"].fold_angles
@@ -393,9 +478,9 @@ def _cuts(p):
     import barhinge as bh
 
     scene = bh.Scene(_load(p["pattern"]), percent=0.6)
-    return [_run(scene, "explicit", p["eq_tol"], max_steps=p["max_steps"]),
-            _run(scene, "newton", p["eq_tol"]),
-            _run(scene, "auto", p["eq_tol"])]
+    return [_run(scene, "explicit", p, max_steps=p["max_steps"]),
+            _run(scene, "newton", p),
+            _run(scene, "auto", p)]
 
 
 def _mesh_size(p):
@@ -404,9 +489,9 @@ def _mesh_size(p):
     n = p["cells"]
     mesh = bh.triangulate(bh.patterns.miura(n, n))
     scene = bh.Scene(mesh, percent=0.6)
-    rows = [_run(scene, "explicit", p["eq_tol"], steps=p["steps"])]
+    rows = [_run(scene, "explicit", p, steps=p["steps"])]
     if mesh.n_vertices <= p["newton_max_nodes"]:
-        rows.append(_run(scene, "newton", p["eq_tol"]))
+        rows.append(_run(scene, "newton", p))
     return rows, {"nodes": mesh.n_vertices}
 
 
@@ -416,27 +501,39 @@ _CASES = {"crease_180": _crease_180, "miura_flat": _miura_flat, "sliver": _slive
 
 
 #: The outcomes a run (or an instance) is counted under, in report order.
-OUTCOMES = ("converged", "project_error", "out_of_budget", "wrong", "crash")
+OUTCOMES = ("converged", "project_error", "out_of_budget", "wrong", "crash", "nondeterministic")
+
 
 def run_outcome(row: dict) -> str:
-    """The outcome of one run (module doc): converged, project_error, out_of_budget, wrong or crash."""
+    """The outcome of one run (module doc).
+
+    converged, project_error, out_of_budget, wrong or crash from the first
+    fold; a converged, project_error or out_of_budget run whose repeat from the
+    same inputs differs in any bit is ``nondeterministic`` instead.
+    """
     status = row["status"]
     if status == "converged":
-        return "converged" if row.get("right") else "wrong"
-    return {"error": "project_error", "budget": "out_of_budget"}.get(status, "crash")
+        out = "converged" if row.get("right") else "wrong"
+    else:
+        out = {"error": "project_error", "budget": "out_of_budget"}.get(status, "crash")
+    rep = row.get("repeat")
+    if out not in ("wrong", "crash") and rep is not None and not rep["identical"]:
+        return "nondeterministic"
+    return out
 
 
 def instance_outcome(case: dict) -> str | None:
     """Whether some solver reached a verified equilibrium on this instance (None: none was asked to).
 
-    ``converged`` if a run converged right; else ``wrong`` or ``crash`` if a run
-    was; else ``project_error`` if a run stopped with one; else ``out_of_budget``.
+    ``converged`` if a run converged right (and reproducibly); else ``wrong``,
+    ``crash`` or ``nondeterministic`` if a run was; else ``project_error`` if a
+    run stopped with one; else ``out_of_budget``.
     """
     asked = [r for r in case["runs"] if not r["fixed_steps"]]
     if not asked:
         return None
     outs = [run_outcome(r) for r in asked]
-    for o in ("converged", "wrong", "crash", "project_error"):
+    for o in ("converged", "wrong", "crash", "nondeterministic", "project_error"):
         if o in outs:
             return o
     return "out_of_budget"
@@ -467,8 +564,18 @@ def run(config: dict, map_points) -> dict:
             f"case_{fam}", _count(r["outcome"] for c in mine for r in c["runs"]),
             acceptable=("converged", "project_error", "out_of_budget"),
             text=f"{fam} ({len(mine)} instance(s), outcomes counted per run): no run returns a wrong "
-                 "converged state, crashes or goes non-finite; a project error or the step budget is "
-                 "an honest stop and allowed here (whether an equilibrium was reached: equilibrium_reached)"))
+                 "converged state, crashes, goes non-finite or gives another result when folded again from "
+                 "the same inputs (nondeterministic); a project error or the step budget is an honest stop "
+                 "and allowed here (whether an equilibrium was reached: equilibrium_reached)"))
+    reps = [r.get("repeat") for c in cases for r in c["runs"]]
+    claims.append(Claim.robustness(
+        "reproducible", {"identical": sum(1 for r in reps if r is not None and r["identical"]),
+                         "differs": sum(1 for r in reps if r is not None and not r["identical"]),
+                         "not_repeated": sum(1 for r in reps if r is None)},
+        acceptable=("identical", "not_repeated"),
+        text=f"every run on a sheet of at most {config['repeat_max_nodes']} nodes, folded a second time "
+             "in the same process from the same inputs, returns the same status, steps, message, "
+             "positions and fold angles bit for bit (outcomes counted per run)"))
     for c in cases:
         c["instance_outcome"] = instance_outcome(c)
     asked = [c for c in cases if c["instance_outcome"] is not None]
@@ -492,8 +599,8 @@ def report(doc: dict, out_dir: Path) -> None:
     """Table of every case and run; the time-step sweep figure."""
     r = doc["result"]
     lines = ["| case | instance | equilibrium reached | solver | status | outcome | steps | wall (s) | "
-             "eq. residual | check | note |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "eq. residual | check | repeat | note |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for c in r["cases"]:
         inst = c.get("instance_outcome")
         reached = "n/a (fixed steps)" if inst is None else ("yes" if inst == "converged" else f"**no** ({inst})")
@@ -503,6 +610,11 @@ def report(doc: dict, out_dir: Path) -> None:
                 note = f"dt = {fmt(run_['dt_factor'])} x preset " + note
             if "percent" in run_:
                 note = f"percent {fmt(run_['percent'])} " + note
+            if "facet_fold_max_deg" in run_:
+                note = f"facet diagonals folded up to {fmt(run_['facet_fold_max_deg'], 3)} deg " + note
+            rep = run_.get("repeat")
+            repeat = ("not repeated" if rep is None else "identical" if rep["identical"]
+                      else rep["detail"].replace("|", "\\|")[:140])
             outcome = run_.get("outcome") or run_outcome(run_)
             if outcome in ("wrong", "crash"):
                 outcome = f"**{outcome}**"
@@ -510,7 +622,7 @@ def report(doc: dict, out_dir: Path) -> None:
                          f"{reached if i == 0 else ''} | "
                          f"{run_['solver']} | {run_['status']} | {outcome} | {run_.get('steps', '-')} | "
                          f"{fmt(run_.get('wall_s'), 3)} | {fmt(run_.get('eq_residual'), 2)} | "
-                         f"{fmt(run_.get('check_value'), 2)} | {note} |")
+                         f"{fmt(run_.get('check_value'), 2)} | {repeat} | {note} |")
     extras = []
     for c in r["cases"]:
         if c["case"] == "bistable":
@@ -534,6 +646,11 @@ def report(doc: dict, out_dir: Path) -> None:
         ax.set_ylabel("stable")
         ax.legend(fontsize=6)
         figures.append((save_figure(fig, out_dir, "time_step.png"), "Explicit time-step sweep"))
+    flaky = [f"{c['label']} ({x['solver']})" for c in r["cases"] for x in c["runs"]
+             if x.get("repeat") is not None and not x["repeat"]["identical"]]
+    if flaky:
+        extras.insert(0, "- folded again from the same inputs, a different result (module doc, "
+                         f"Determinism): {', '.join(flaky)}")
     unsolved = r.get("unsolved") or []
     if unsolved:
         extras.insert(0, f"- no solver reached a verified equilibrium on: {', '.join(unsolved)}")

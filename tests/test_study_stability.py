@@ -37,7 +37,10 @@ def test_quick_stability_run_passes(tmp_path):
     doc = json.loads((tmp_path / "stability" / "result.json").read_text())
     claims = {c["name"]: c for c in doc["claims"]}
     fams = {p["case"] for p in stability.points(stability.QUICK_CONFIG)}
-    assert set(claims) == {f"case_{f}" for f in fams} | {"equilibrium_reached", "dt_limit"}
+    assert set(claims) == {f"case_{f}" for f in fams} | {"equilibrium_reached", "dt_limit", "reproducible"}
+    # every quick sheet is small enough to be folded twice; none of its runs differs
+    n_all = sum(len(c["runs"]) for c in doc["result"]["cases"])
+    assert claims["reproducible"]["outcomes"] == {"identical": n_all, "differs": 0, "not_repeated": 0}
     assert doc["verdict"] == "pass", [c for c in doc["claims"] if not c["passed"]]
     assert {c["kind"] for c in doc["claims"]} == {"robustness", "accuracy"}
     for case in doc["result"]["cases"]:
@@ -81,13 +84,58 @@ def test_outcomes_are_counted_separately_and_no_equilibrium_fails_the_claim():
     cfg = {**stability.QUICK_CONFIG, "dt_rtol": 0.15}
     claims = {c.name: c for c in stability.run(cfg, lambda fn, pts: cases)["claims"]}
     assert claims["case_hypar"].outcomes == {"converged": 0, "project_error": 2, "out_of_budget": 0,
-                                             "wrong": 0, "crash": 0}
+                                             "wrong": 0, "crash": 0, "nondeterministic": 0}
     assert claims["case_hypar"].verdict == "pass"  # honest stops: no silent wrong answer
     eq = claims["equilibrium_reached"]
-    assert eq.outcomes == {"converged": 1, "project_error": 2, "out_of_budget": 0, "wrong": 0, "crash": 0}
+    assert eq.outcomes == {"converged": 1, "project_error": 2, "out_of_budget": 0, "wrong": 0, "crash": 0,
+                           "nondeterministic": 0}
     assert eq.verdict == "fail" and eq.value == 2.0  # hypar and cuts: no solver reached one
     # a converged state that fails its check is a silent wrong answer: the case fails
     claims = {c.name: c for c in stability.run(cfg, lambda fn, pts: [_case("sliver", wrong, ok)])["claims"]}
     assert claims["case_sliver"].outcomes["wrong"] == 1 and claims["case_sliver"].verdict == "fail"
     assert stability.run_outcome({"status": "nan"}) == "crash"
     assert stability.run_outcome({"status": "crashed"}) == "crash"
+
+
+def test_repeat_compares_bit_for_bit():
+    """Two folds of the same inputs: a deterministic solver gives identical bits; a state that
+    differs in one ulp, a different status or message is reported as a difference."""
+    scene = bh.Scene(bh.triangulate(bh.patterns.miura(1, 1)), percent=0.6)
+    p = {"eq_tol": 1e-4, "repeat_max_nodes": 100}
+    row = stability._run(scene, "newton", p)
+    assert row["repeat"] == {"identical": True, "max_dx": 0.0, "detail": ""}
+    assert stability.run_outcome(row) == "converged"
+    res = row["_result"]
+
+    class Shifted:  # the same state with one coordinate moved by one ulp
+        positions = res.positions.copy()
+        fold_angles = res.fold_angles
+
+    Shifted.positions[0, 0] = np.nextafter(Shifted.positions[0, 0], np.inf)
+    rep = stability.compare_repeats(row, {**row, "_result": Shifted})
+    assert not rep["identical"] and "state differs" in rep["detail"] and 0.0 < rep["max_dx"] < 1e-12
+    rep = stability.compare_repeats({"status": "error", "message": "a"}, {"status": "converged"})
+    assert not rep["identical"] and "status" in rep["detail"] and rep["max_dx"] is None
+    # a larger sheet than repeat_max_nodes is folded once
+    assert stability._run(scene, "newton", {**p, "repeat_max_nodes": 5})["repeat"] is None
+
+
+def test_a_run_that_differs_when_repeated_is_nondeterministic():
+    """A converged (or honestly stopped) run whose repeat differs counts as nondeterministic, in its case
+    claim, in equilibrium_reached and in reproducible; a wrong answer stays wrong."""
+    differs = {"identical": False, "max_dx": 1e-13, "detail": "state differs"}
+    same = {"identical": True, "max_dx": 0.0, "detail": ""}
+    ok = {"solver": "newton", "status": "converged", "right": True, "fixed_steps": False, "repeat": same}
+    flaky = {**ok, "repeat": differs}
+    stop = {"solver": "newton", "status": "error", "message": "m", "fixed_steps": False, "repeat": differs}
+    wrong = {**ok, "right": False, "repeat": differs}
+    assert [stability.run_outcome(r) for r in (ok, flaky, stop, wrong)] == [
+        "converged", "nondeterministic", "nondeterministic", "wrong"]
+    cfg = {**stability.QUICK_CONFIG, "dt_rtol": 0.15}
+    cases = [_case("hypar", flaky, stop), _case("sliver", ok)]
+    claims = {c.name: c for c in stability.run(cfg, lambda fn, pts: cases)["claims"]}
+    assert claims["case_hypar"].outcomes["nondeterministic"] == 2 and claims["case_hypar"].verdict == "fail"
+    eq = claims["equilibrium_reached"]
+    assert (eq.outcomes["nondeterministic"], eq.outcomes["converged"], eq.verdict) == (1, 1, "fail")
+    assert claims["reproducible"].outcomes == {"identical": 1, "differs": 2, "not_repeated": 0}
+    assert claims["reproducible"].verdict == "fail"
