@@ -75,3 +75,34 @@ def test_merlin_model_is_sent_to_the_path_solver():
 def test_bad_options_are_project_errors(options, word):
     with pytest.raises(SceneError, match=word):
         bh.fold(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6), **options)
+
+
+class _SlowHessian(bh.Model):
+    """A model whose Hessian takes 30 s: one Newton iteration outlasts any short time limit."""
+
+    def hessian(self, x):
+        import time
+        time.sleep(30.0)
+        return super().hessian(x)
+
+
+def test_time_limit_holds_inside_an_iteration():
+    """The deadline interrupts a computation inside a Newton iteration (the alarm, auto's doc).
+
+    Checked between iterations only, this fold would run one 30 s Hessian per
+    attempt: 150 s.  The 0.3 s limit must stop it within a few seconds.
+    """
+    import time
+
+    model = _SlowHessian(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    t0 = time.perf_counter()
+    res = bh.fold(model, time_limit=0.3)
+    assert time.perf_counter() - t0 < 10.0
+    outcomes = [a["outcome"] for a in res.info["attempts"]]
+    assert outcomes[0] == "not converged: time limit of 0.3 s spent during newton"
+    assert all(o == "skipped: time limit" for o in outcomes[1:])
+    assert res.certificate.status == "not converged" and model.percent == 0.6
+    # the caller's SIGALRM disposition is left as it was
+    import signal
+    assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)

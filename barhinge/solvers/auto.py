@@ -35,13 +35,32 @@ known and its time.  If no attempt converges, the result is the state at the
 requested percent with the smallest relative residual seen by any attempt
 (relaxation and dynamics states, Newton's iterates at the final stage), and its
 certificate says ``"not converged"`` with the measured residual and the last
-attempt's reason.  With ``time_limit`` each attempt stops when the total time
-is spent (checked at every Newton iteration, every relaxation chunk, every
-explicit check).
+attempt's reason.
+
+Time limit
+----------
+With ``time_limit`` the attempt running when the total time is spent stops
+and the rest are skipped.  The deadline is checked at every state an attempt
+reports (every Newton iteration, relaxation chunk and explicit check) and, in
+the main thread of a process on a system with POSIX interval timers, also by
+a one-shot ``SIGALRM`` timer armed for the deadline (`signal.setitimer`), whose
+handler raises inside whatever the attempt is computing: a single Newton
+iteration can hold a long computation (several trial factorisations of an
+indefinite tangent, a shift-invert Lanczos search of up to 900 restarts for
+the escape direction), and on rose.svg (6,000 unknowns) checking only between
+iterations let folds run 30 to 37 s at a 10 s limit.  The handler takes
+effect at the next Python bytecode, so the overrun is at most one compiled
+call (one sparse factorisation or one numba chunk).  The timer is not armed
+when the caller already has an interval timer or a ``SIGALRM`` handler of its
+own (both are restored as they were in any case), nor outside the main
+thread (signals are delivered only there); then the between-iterations check
+alone applies.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 
 import numpy as np
@@ -61,8 +80,49 @@ _HANDOVER = 1e-3
 _FAIL_FAST = 1.0 / 64.0
 
 
-class _TimeUp(Exception):
-    """Raised from a solver callback when the time limit of `solve` is spent."""
+class _TimeUp(BaseException):
+    """Raised when the time limit of `solve` is spent (from a solver callback or the alarm).
+
+    A `BaseException`, like `KeyboardInterrupt`, so that no ``except
+    Exception`` inside a solver or a library it calls can swallow it when the
+    alarm raises it in the middle of their work.
+    """
+
+
+class _Alarm:
+    """One-shot ``SIGALRM`` at the deadline that raises `_TimeUp` (module doc, Time limit).
+
+    Use as a context manager; it does nothing where it cannot be armed without
+    disturbing the caller (not the main thread, no `signal.setitimer`, a timer
+    or handler of the caller's own).
+    """
+
+    def __init__(self, seconds: float):
+        self.seconds = seconds
+        self.armed = False
+        self.previous = None
+
+    def _fire(self, signum, frame):
+        raise _TimeUp
+
+    def __enter__(self):
+        if not (np.isfinite(self.seconds) and hasattr(signal, "setitimer")
+                and threading.current_thread() is threading.main_thread()):
+            return self
+        if signal.getitimer(signal.ITIMER_REAL) != (0.0, 0.0) or \
+                signal.getsignal(signal.SIGALRM) not in (signal.SIG_DFL, None):
+            return self
+        self.previous = signal.signal(signal.SIGALRM, self._fire)
+        self.armed = True
+        signal.setitimer(signal.ITIMER_REAL, max(self.seconds, 1e-6))
+        return self
+
+    def __exit__(self, *exc):
+        if self.armed:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, self.previous)
+            self.armed = False
+        return False
 
 
 class _Best:
@@ -70,11 +130,23 @@ class _Best:
 
     def __init__(self, model: Model):
         self.model = model
-        self.residual = np.inf
-        self.x = None
-        self.branch = None
+        #: (residual, x, hinge branches) of the best state, replaced in one assignment
+        #: so that the alarm cannot leave a state paired with another state's branches
+        self.kept = (np.inf, None, None)
         self.deadline = np.inf
         self.callback = None
+
+    @property
+    def residual(self):
+        return self.kept[0]
+
+    @property
+    def x(self):
+        return self.kept[1]
+
+    @property
+    def branch(self):
+        return self.kept[2]
 
     def tick(self):
         """Raise `_TimeUp` once the deadline has passed."""
@@ -85,9 +157,8 @@ class _Best:
         """Keep ``x`` (with the model's branches) if it is the best state at the target."""
         self.tick()
         if at_target and np.isfinite(residual) and residual < self.residual and np.all(np.isfinite(x)):
-            self.residual = float(residual)
-            self.x = np.array(x, dtype=np.float64, copy=True)
-            self.branch = np.array(self.model.hinge_state, copy=True)
+            self.kept = (float(residual), np.array(x, dtype=np.float64, copy=True),
+                         np.array(self.model.hinge_state, copy=True))
 
 
 def _attempts(tol: float, max_steps: int):
@@ -185,6 +256,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
     best.deadline = t0 + time_limit if time_limit is not None else np.inf
     best.callback = callback
     start_branch = np.array(model.hinge_state, copy=True)
+    target = float(model.percent)
     record = []
     done = None
     total_steps = 0
@@ -197,20 +269,28 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             continue
         model.hinge_state = start_branch.copy()
         ta = time.perf_counter()
+        outcome = None
         try:
-            x, rel, steps = _run_one(model, kind, settings, best, tol)
-            total_steps += int(steps)
-            entry.update(outcome="converged", residual=float(rel))
-            done = (name, x)
+            # the alarm is armed only while the attempt computes (module doc, Time limit)
+            with _Alarm(best.deadline - ta):
+                outcome = _run_one(model, kind, settings, best, tol)
         except _TimeUp:
-            last_reason = f"time limit of {time_limit:g} s spent during {name}"
-            entry.update(outcome=f"not converged: {last_reason}", residual=None)
+            if outcome is None:  # (the alarm may ring just after a converged attempt returned)
+                last_reason = f"time limit of {time_limit:g} s spent during {name}"
+                entry.update(outcome=f"not converged: {last_reason}", residual=None)
         except SolverDivergedError as exc:
             last_reason = f"{name} diverged: {exc}"
             entry.update(outcome=f"diverged: {exc}", residual=None)
         except BarhingeError as exc:
             last_reason = f"{name}: {exc}"
             entry.update(outcome=f"not converged: {exc}", residual=None)
+        if outcome is not None:
+            x, rel, steps = outcome
+            total_steps += int(steps)
+            entry.update(outcome="converged", residual=float(rel))
+            done = (name, x)
+        # an attempt stopped inside a solver may leave the model at an intermediate percent
+        model.set_percent(target)
         entry["time_s"] = time.perf_counter() - ta
         record.append(entry)
         if done is not None:
