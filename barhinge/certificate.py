@@ -67,7 +67,13 @@ analysis is skipped and ``stability`` says so: its cost (one sparse
 factorisation plus Lanczos) then exceeds that of a Newton solve.  States
 whose residual or reaction is above both ``tol`` and
 :data:`STABILITY_RESIDUAL` are not equilibria, and their stability is
-reported as not computed.
+reported as not computed.  A state that is not converged but within
+:data:`STABILITY_RESIDUAL` of equilibrium and unstable has that named in its
+``reason`` (the negative modes and the lowest eigenvalue): it is near a saddle
+of the energy, so the solver's failure to converge there is not a shortfall of
+iterations but the absence of a minimum where it searched (the hypar at 100 %:
+the continuation branch's lowest eigenvalue falls from 0.24 at 90 % to 1.7e-6
+at 99 %, and the best state at 100 % has 4 negative modes).
 """
 
 from __future__ import annotations
@@ -430,6 +436,12 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
             # only an equilibrium of the free components tells that the loads work on a rigid motion
             why = ": the loads do work on a rigid motion" if residual <= tol else ""
             parts.append(f"reaction {reaction:.3g} at the automatic supports > tol {tol:.3g}{why}")
+        if n_neg:
+            # a state near equilibrium (residual <= STABILITY_RESIDUAL) that is a saddle: Newton's
+            # iterates there do not settle into a minimum (e.g. past a loss of stability of the
+            # tracked branch); say so, with the measured curvature
+            parts.append(f"the state is unstable: {n_neg} negative mode(s) of the free Hessian, "
+                         f"lowest {low[0]:.3g}, so it is near a saddle of the energy, not a minimum")
         reason = "; ".join([reason] + parts if reason else parts)
     return Certificate(status, reason, residual, reaction, tol, fs, int(auto.sum()), label, n_neg,
                        n_zero, computed, low, ztol, max_strain, int(idx.size))

@@ -185,3 +185,26 @@ def test_converged_is_the_certificate_status_and_summary_prints_it():
     assert done.converged and done.certificate.residual <= done.certificate.tol
     # as_dict / from_dict round trip (JSON form of the writers)
     assert Certificate.from_dict(done.certificate.as_dict()) == done.certificate
+
+
+def test_a_not_converged_saddle_says_it_is_unstable():
+    """Near equilibrium but unstable: the reason names the negative modes (hypar at 100 %).
+
+    The state is a converged Miura equilibrium moved off balance by 1e-6 of its
+    size (residual between tol and STABILITY_RESIDUAL); the Hessian passed is
+    minus the model's, whose eigenvalues are all negative, so the state is a
+    saddle (here a maximum) as far as the certificate can tell.
+    """
+    model = bh.Model(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    x = newton.solve(model, tol=1e-12).x
+    model.track(x)
+    moved = x + 1e-6 * np.random.default_rng(1).standard_normal(x.shape)
+    stable = certify(model, moved, tol=1e-8)
+    assert stable.status == "not converged" and 1e-8 < stable.residual < 1e-4
+    assert stable.stability == "stable" and "unstable" not in stable.reason
+    saddle = certify(model, moved, tol=1e-8, hessian=lambda y: -model.hessian(y))
+    assert saddle.stability == "unstable" and saddle.n_negative > 0
+    assert f"the state is unstable: {saddle.n_negative} negative mode(s)" in saddle.reason
+    assert f"lowest {saddle.lowest_eigenvalues[0]:.3g}" in saddle.reason
+    # a converged saddle is an equilibrium all the same: its reason stays empty
+    assert certify(model, x, tol=1e-8, hessian=lambda y: -model.hessian(y)).reason == ""
