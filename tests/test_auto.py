@@ -9,6 +9,7 @@ import barhinge as bh
 from barhinge import patterns
 from barhinge.errors import SceneError
 from barhinge.mesh import triangulate
+from barhinge.solvers import auto
 from studies.data import data_dir
 
 from test_certificate import sliver_strip
@@ -106,3 +107,21 @@ def test_time_limit_holds_inside_an_iteration():
     import signal
     assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None)
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_an_unanswered_fold_names_its_free_hinges():
+    """Interior edges without a hinge spring are counted in the reason (rose.svg has 1,977).
+
+    The Miura's middle crease is made an undriven hinge U: one free rotation
+    between the two halves; the 1 ms limit leaves the fold unanswered.
+    """
+    cp = patterns.miura(2, 2)
+    mesh = triangulate(cp)
+    crease = int(np.flatnonzero(np.isin(mesh.assignments, ["M", "V"]))[0])
+    mesh.assignments[crease] = "U"
+    model = bh.Model(bh.Scene(mesh, percent=0.6))
+    assert auto.free_hinges(model) == 1
+    assert auto.free_hinges(bh.Model(bh.Scene(triangulate(cp), percent=0.6))) == 0
+    res = bh.fold(model, time_limit=1e-3)
+    assert not res.converged
+    assert "the sheet has 1 interior edge(s) without a hinge spring" in res.certificate.reason

@@ -161,6 +161,28 @@ class _Best:
                          np.array(self.model.hinge_state, copy=True))
 
 
+def free_hinges(model) -> int:
+    """Interior edges of the mesh (two faces) that carry no hinge spring: free rotations.
+
+    Undriven hinges (``U``) and border lines drawn inside the sheet (read as
+    ``U`` by `barhinge.planar`) join two faces with nothing resisting their
+    rotation (Origami Simulator gives them no crease spring either), so each
+    is a mechanism of the sheet unless the faces around it lock it.  A fold
+    that finds no equilibrium names their count in its reason: on rose.svg,
+    whose construction grid is drawn in the border colour over the creases,
+    there are 1,977, and its lowest-mode searches meet a cluster of zero
+    eigenvalues that Lanczos cannot resolve.  0 for a model without a mesh.
+    """
+    mesh = getattr(getattr(model, "scene", None), "mesh", None)
+    hinged = getattr(model, "hinge_edges", None)
+    if mesh is None or hinged is None:
+        return 0
+    ef = np.asarray(mesh.edge_faces())
+    free = (ef[:, 0] >= 0) & (ef[:, 1] >= 0)
+    free[np.asarray(hinged, dtype=np.int64)] = False
+    return int(np.count_nonzero(free))
+
+
 def _attempts(tol: float, max_steps: int):
     """(name, kind, options) of every attempt, in order (module doc)."""
     return [
@@ -302,6 +324,10 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
         model.track(done[1])
         return build_result(model, done[1], history=hist, steps=total_steps, wall_time=wall,
                             converged=True, solver="auto", info=info, tol=tol)
+    free = free_hinges(model)
+    if free:
+        last_reason += (f"; the sheet has {free} interior edge(s) without a hinge spring (undriven "
+                        "hinges U, or border lines inside the sheet), each a free rotation")
     if best.x is None:
         x = model.x0.copy()
         fixed = model.fixed_dofs
