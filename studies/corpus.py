@@ -32,7 +32,10 @@ certified equilibria (the goal of issue 17); ``every_failure_diagnosed``
 (robustness): every fold that is not certified carries a diagnosis (a
 non-empty reason or error message); ``no_crash`` (robustness): no fold
 crashes; ``study_time`` (performance): load, triangulation and every fold
-together take at most 600 s on one core.  A gallery shows every 100 % state.
+together take at most 600 s on one core.  The folds that are not certified are
+also counted by measured class (`failure_class`: free hinges, saddle, time
+limit near or far from equilibrium, stalled, error).  A gallery shows every
+100 % state.
 """
 
 from __future__ import annotations
@@ -215,6 +218,40 @@ def diagnosis(fold: dict) -> str:
     return (fold.get("reason") or fold.get("error") or "").strip()
 
 
+#: Classes of the folds that are not certified, in report order (`failure_class`).
+FAILURE_CLASSES = ("free_hinges", "saddle", "time_limit_near", "time_limit_far", "stalled", "error")
+
+#: Residual below which a fold stopped by the time limit counts as near equilibrium (the
+#: certificate's own threshold for analysing stability, `barhinge.certificate.STABILITY_RESIDUAL`).
+NEAR_RESIDUAL = 1e-4
+
+
+def failure_class(fold: dict) -> str:
+    """The measured class of a fold that is not certified, from its certificate and reason.
+
+    ``free_hinges``: the scene has interior edges without a hinge spring (an
+    input that is a mechanism, e.g. rose.svg's border-coloured construction
+    grid); ``saddle``: the state is within `NEAR_RESIDUAL` of equilibrium and
+    unstable (negative modes: no minimum where the solver searched, the
+    hypar at 100 %); ``time_limit_near`` / ``time_limit_far``: the time
+    limit stopped the last attempt with the best residual below / above
+    `NEAR_RESIDUAL` (the solver's cost, mostly meshes above 1,000 nodes);
+    ``stalled``: every attempt stopped on its own (its messages say why);
+    ``error``: a project error, divergence, refusal or crash.
+    """
+    reason = diagnosis(fold)
+    if "residual" not in fold or fold.get("outcome") in ("diverged", "crash", "project_error"):
+        return "error"
+    if "without a hinge spring" in reason:
+        return "free_hinges"
+    if "the state is unstable" in reason:
+        return "saddle"
+    if "time limit" in reason:
+        near = np.isfinite(fold["residual"]) and fold["residual"] <= NEAR_RESIDUAL
+        return "time_limit_near" if near else "time_limit_far"
+    return "stalled"
+
+
 def _count(outcomes) -> dict[str, int]:
     outcomes = list(outcomes)
     return {o: outcomes.count(o) for o in OUTCOMES}
@@ -236,6 +273,10 @@ def run(config: dict, map_points) -> dict:
     uncertified = [(r["pattern"], f) for r in loaded for f in r["folds"] if f["outcome"] != "certified"]
     undiagnosed = [f"{name} @ {f['percent']:g}" for name, f in uncertified if not diagnosis(f)]
     undiagnosed += [r["pattern"] for r in rows if r["load"] != "ok" and not r.get("error")]
+    failures = {c: 0 for c in FAILURE_CLASSES}
+    for _, f in uncertified:
+        failures[failure_class(f)] += 1
+    failures["error"] += sum(r["load"] != "ok" for r in rows)
     n_tries = len(outcomes)
     fraction = counts["certified"] / n_tries if n_tries else math.nan
     fold_wall = float(sum(f.get("wall_s", 0.0) for f in folds))
@@ -269,6 +310,7 @@ def run(config: dict, map_points) -> dict:
         "n_loaded": len(loaded),
         "n_refused": sum(r["load"] == "refused" for r in rows),
         "outcomes": counts,
+        "failure_classes": failures,
         "by_percent": by_pct,
         "certified_fraction": fraction,
         "undiagnosed": undiagnosed,
@@ -339,7 +381,8 @@ def report(doc: dict, out_dir: Path) -> None:
                              f"{f.get('winner') or '-'} | {fmt(f['residual'], 2)} | {fmt(f['reaction'], 2)} | "
                              f"{_cell(modes, 60)} | {fmt(f['max_strain'], 3)} | {fmt(f['wall_s'], 3)} |")
             if f["outcome"] != "certified":
-                diag.append(f"| {row['pattern']} | {pct} | {f['outcome']} | {_cell(diagnosis(f), 300) or '**none**'} |")
+                diag.append(f"| {row['pattern']} | {pct} | {f['outcome']} ({failure_class(f).replace('_', ' ')}) | "
+                            f"{_cell(diagnosis(f), 300) or '**none**'} |")
     per_pct = ["| percent | " + " | ".join(o.replace("_", " ") for o in OUTCOMES if o != "load_refused") + " |",
                "| --- |" + " --- |" * (len(OUTCOMES) - 1)]
     for p, c in r["by_percent"].items():
@@ -354,6 +397,14 @@ def report(doc: dict, out_dir: Path) -> None:
         f"{fmt(r['fold_wall_s'])} s, load and triangulation {fmt(r['load_wall_s'])} s (executor: "
         f"{doc.get('provenance', {}).get('executor', '?')}).\n\n"
         "## Outcomes per percent\n\n" + "\n".join(per_pct) + "\n\n"
+        "## Folds that are not certified, by class\n\n"
+        "Measured from each fold's certificate and reason (`studies.corpus.failure_class`): free hinges "
+        "(interior edges without a hinge spring: the input is a mechanism), saddle (within "
+        f"{fmt(NEAR_RESIDUAL)} of equilibrium and unstable), time limit with the best residual below / above "
+        f"{fmt(NEAR_RESIDUAL)}, stalled (every attempt stopped on its own), error.\n\n"
+        "| class | folds |\n| --- | --- |\n"
+        + "\n".join(f"| {c.replace('_', ' ')} | {r['failure_classes'][c]} |" for c in FAILURE_CLASSES
+                    if c in r.get("failure_classes", {})) + "\n\n"
         "## Folds that are not certified, with their diagnosis\n\n"
         + ("\n".join(diag) if len(diag) > 2 else "None.") + "\n\n"
         "## Every fold\n\n"

@@ -79,3 +79,24 @@ def test_outcomes_diagnoses_and_claims_count_each_case_apart():
     rows[0]["folds"][0] = {**cases[6], "percent": 0.5}  # a non-finite state is a crash, not a clean stop
     claims = {c.name: c for c in corpus.run(cfg, lambda fn, pts: rows)["claims"]}
     assert claims["no_crash"].verdict == "fail" and claims["no_crash"].outcomes["crash"] == 1
+
+
+def test_failure_classes_follow_the_measured_diagnosis():
+    near = _fold(status="not converged", residual=2e-8,
+                 reason="best state of all attempts; last: time limit of 10 s spent during newton")
+    far = {**near, "residual": 0.3}
+    saddle = {**near, "residual": 9e-5, "reason": near["reason"] + "; the state is unstable: 4 negative "
+              "mode(s) of the free Hessian, lowest -0.102, so it is near a saddle of the energy, not a minimum"}
+    free = {**far, "reason": far["reason"] + "; the sheet has 1977 interior edge(s) without a hinge spring"}
+    stalled = {**far, "reason": "best state of all attempts; last: newton: Newton continuation stalled"}
+    error = {"status": "error", "error": "SceneError: zero-area face 3", "wall_s": 0}
+    cases = [near, far, saddle, free, stalled, error]
+    assert [corpus.failure_class(f) for f in cases] == [
+        "time_limit_near", "time_limit_far", "saddle", "free_hinges", "stalled", "error"]
+    rows = [{"pattern": "a.svg", "load": "ok", "vertices": 4, "load_s": 0.0,
+             "folds": [{**f, "percent": 0.5} for f in cases + [_fold()]]},
+            {"pattern": "b.svg", "load": "refused", "error": "PatternError: ...", "load_s": 0.0}]
+    out = corpus.run({**corpus.QUICK_CONFIG, "percents": [0.5]}, lambda fn, pts: rows)
+    assert out["failure_classes"] == {"free_hinges": 1, "saddle": 1, "time_limit_near": 1,
+                                      "time_limit_far": 1, "stalled": 1, "error": 2}
+    assert sum(out["failure_classes"].values()) == sum(out["outcomes"].values()) - out["outcomes"]["certified"]
