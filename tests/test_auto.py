@@ -125,3 +125,14 @@ def test_an_unanswered_fold_names_its_free_hinges():
     res = bh.fold(model, time_limit=1e-3)
     assert not res.converged
     assert "the sheet has 1 interior edge(s) without a hinge spring" in res.certificate.reason
+
+
+def test_first_newton_step_is_a_quarter_on_large_meshes():
+    small = bh.Model(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    large = bh.Model(bh.Scene(triangulate(patterns.miura(12, 12)), percent=0.6))
+    assert small.n_nodes < auto.LARGE_MESH <= large.n_nodes
+    assert auto.first_step(small) == 1.0 and auto.first_step(large) == 0.25
+    res = bh.fold(large)
+    first = res.info["attempts"][0]
+    assert first["name"] == "newton" and first["options"]["first_step"] == 0.25
+    assert res.converged and res.certificate.residual <= 1e-8

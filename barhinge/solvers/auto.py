@@ -5,11 +5,14 @@ the flat sheet, until one ends in an equilibrium whose certificate
 (`barhinge.certificate`) has a relative residual at most ``tol`` at the
 requested percent:
 
-1. ``newton``: Newton with fold-percent continuation, first step the whole way
-   (`barhinge.solvers.newton.solve`), giving up after six halvings of its
-   stage (``min_step = 1/64``).  Quadratic convergence; on the patterns that
-   fold at all this is the cheapest route (measured in the report of issue 17:
+1. ``newton``: Newton with fold-percent continuation
+   (`barhinge.solvers.newton.solve`), giving up once its stage is below
+   ``min_step = 1/64``.  Quadratic convergence; on the patterns that fold at
+   all this is the cheapest route (measured in the report of issue 17:
    flapping bird at 60 %, Miura 10x10 at 90 %, the simple bases at 100 %).
+   The first step is the whole way on meshes of fewer than
+   :data:`LARGE_MESH` nodes and a quarter of it on larger ones
+   (:func:`first_step`).
 2. ``relax+newton``: kinetic dynamic relaxation at the target percent from the
    flat sheet (robust far from equilibrium, no factorisation), finished by
    Newton once the residual is below ``1e-3`` (`barhinge.solvers.relax.solve`
@@ -73,11 +76,34 @@ from ..result import build_result
 #: Relative residual at which relaxation and dynamics hand over to Newton.
 _HANDOVER = 1e-3
 
-#: Smallest continuation stage of the first Newton attempt: six halvings of the
-#: first step, then the next attempt (a continuation that needs smaller stages
+#: Smallest continuation stage of the first Newton attempt: six halvings of a
+#: whole first step (four of a quarter step), then the next attempt (a continuation that needs smaller stages
 #: spent 2 to 4 s halving down to 1e-4 on box.fold, where relaxation + Newton
 #: then converged in 0.04 to 0.2 s).
 _FAIL_FAST = 1.0 / 64.0
+
+
+#: Nodes from which the first Newton attempt starts with a quarter of the fold (`first_step`).
+LARGE_MESH = 400
+
+
+def first_step(model) -> float:
+    """First continuation step of the first Newton attempt: 1 below `LARGE_MESH` nodes, else 1/4.
+
+    On a large sheet a first step the whole way lands far from equilibrium,
+    where Newton on an indefinite tangent (shifted factorisations) creeps for
+    tens of iterations, each a sparse factorisation; four quarter steps stay
+    near the path.  Measured (issue 17, sparse factorisations to a relative
+    residual of 1e-8, first step 1 / 1/4; iteration counts do not depend on
+    the machine's load): huffmanWaterbomb 75 % (440 nodes) 179 / 99,
+    Origami_Sphere_16Flaps 50 % (825) 98 / 61, scale 50 % (1,082) 140 / 70,
+    helloworld 25 % (1,331) 131 / 50, HexTriFlatFoldableTess 25 % (1,368)
+    75 / 40, polygami 25 % (2,056) 164 / 82, BoxPleatInOutWave 25 % (2,601)
+    25 / 26, BoxPleatPyramid 50 % (2,704) 30 / 49: 842 / 477 in all.  On
+    small sheets the whole step is cheaper: flappingBird 100 % (24 nodes)
+    31 / 71.
+    """
+    return 1.0 if int(model.n_nodes) < LARGE_MESH else 0.25
 
 
 class _TimeUp(BaseException):
@@ -183,10 +209,10 @@ def free_hinges(model) -> int:
     return int(np.count_nonzero(free))
 
 
-def _attempts(tol: float, max_steps: int):
-    """(name, kind, options) of every attempt, in order (module doc)."""
+def _attempts(tol: float, max_steps: int, start: float = 1.0):
+    """(name, kind, options) of every attempt, in order (module doc); ``start``: `first_step`."""
     return [
-        ("newton", "newton", dict(tol=tol, min_step=_FAIL_FAST)),
+        ("newton", "newton", dict(tol=tol, first_step=start, min_step=_FAIL_FAST)),
         ("relax+newton", "relax", dict(tol=tol, newton_below=_HANDOVER, max_steps=max_steps)),
         ("newton-small-steps", "newton", dict(tol=tol, first_step=0.1, max_iter=80, max_step=0.1)),
         ("explicit+newton", "explicit", dict(tol=_HANDOVER, max_steps=max_steps)),
@@ -266,7 +292,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             f"auto: folds a Scene or Model, not a {type(scene_or_model).__name__}; a MerlinModel "
             "(loads, no fold percent) follows its path with solver='arclength'")
     model = scene_or_model if isinstance(scene_or_model, Model) else Model(scene_or_model)
-    plan = _attempts(tol, max_steps)
+    plan = _attempts(tol, max_steps, first_step(model))
     names = [p[0] for p in plan]
     if attempts is not None:
         unknown = [a for a in attempts if a not in names]
