@@ -33,7 +33,7 @@ certified equilibria (the goal of issue 17); ``every_failure_diagnosed``
 non-empty reason or error message); ``no_crash`` (robustness): no fold
 crashes; ``study_time`` (performance): load, triangulation and every fold
 together take at most 600 s on one core.  The folds that are not certified are
-also counted by measured class (`failure_class`: free hinges, saddle, time
+also counted by measured class (`failure_class`: saddle, free hinges, time
 limit near or far from equilibrium, stalled, error).  A gallery shows every
 100 % state.
 """
@@ -219,7 +219,7 @@ def diagnosis(fold: dict) -> str:
 
 
 #: Classes of the folds that are not certified, in report order (`failure_class`).
-FAILURE_CLASSES = ("free_hinges", "saddle", "time_limit_near", "time_limit_far", "stalled", "error")
+FAILURE_CLASSES = ("saddle", "free_hinges", "time_limit_near", "time_limit_far", "stalled", "error")
 
 #: Residual below which a fold stopped by the time limit counts as near equilibrium (the
 #: certificate's own threshold for analysing stability, `barhinge.certificate.STABILITY_RESIDUAL`).
@@ -229,11 +229,12 @@ NEAR_RESIDUAL = 1e-4
 def failure_class(fold: dict) -> str:
     """The measured class of a fold that is not certified, from its certificate and reason.
 
-    ``free_hinges``: the scene has interior edges without a hinge spring (an
-    input that is a mechanism, e.g. rose.svg's border-coloured construction
-    grid); ``saddle``: the state is within `NEAR_RESIDUAL` of equilibrium and
+    ``saddle``: the state is within `NEAR_RESIDUAL` of equilibrium and
     unstable (negative modes: no minimum where the solver searched, the
-    hypar at 100 %); ``time_limit_near`` / ``time_limit_far``: the time
+    hypar at 100 %); ``free_hinges``: otherwise, the scene has interior edges
+    without a hinge spring, free rotations (undriven hinges U, drawn in
+    magenta, or border lines inside the sheet: rose.svg's border-coloured
+    construction grid leaves 1,977); ``time_limit_near`` / ``time_limit_far``: the time
     limit stopped the last attempt with the best residual below / above
     `NEAR_RESIDUAL` (the solver's cost, mostly meshes above 1,000 nodes);
     ``stalled``: every attempt stopped on its own (its messages say why);
@@ -242,10 +243,10 @@ def failure_class(fold: dict) -> str:
     reason = diagnosis(fold)
     if "residual" not in fold or fold.get("outcome") in ("diverged", "crash", "project_error"):
         return "error"
-    if "without a hinge spring" in reason:
-        return "free_hinges"
     if "the state is unstable" in reason:
         return "saddle"
+    if "without a hinge spring" in reason:
+        return "free_hinges"
     if "time limit" in reason:
         near = np.isfinite(fold["residual"]) and fold["residual"] <= NEAR_RESIDUAL
         return "time_limit_near" if near else "time_limit_far"
@@ -398,9 +399,9 @@ def report(doc: dict, out_dir: Path) -> None:
         f"{doc.get('provenance', {}).get('executor', '?')}).\n\n"
         "## Outcomes per percent\n\n" + "\n".join(per_pct) + "\n\n"
         "## Folds that are not certified, by class\n\n"
-        "Measured from each fold's certificate and reason (`studies.corpus.failure_class`): free hinges "
-        "(interior edges without a hinge spring: the input is a mechanism), saddle (within "
-        f"{fmt(NEAR_RESIDUAL)} of equilibrium and unstable), time limit with the best residual below / above "
+        "Measured from each fold's certificate and reason (`studies.corpus.failure_class`): saddle (within "
+        f"{fmt(NEAR_RESIDUAL)} of equilibrium and unstable), free hinges (otherwise, the sheet has interior "
+        "edges without a hinge spring: free rotations), time limit with the best residual below / above "
         f"{fmt(NEAR_RESIDUAL)}, stalled (every attempt stopped on its own), error.\n\n"
         "| class | folds |\n| --- | --- |\n"
         + "\n".join(f"| {c.replace('_', ' ')} | {r['failure_classes'][c]} |" for c in FAILURE_CLASSES

@@ -90,9 +90,10 @@ def test_failure_classes_follow_the_measured_diagnosis():
     free = {**far, "reason": far["reason"] + "; the sheet has 1977 interior edge(s) without a hinge spring"}
     stalled = {**far, "reason": "best state of all attempts; last: newton: Newton continuation stalled"}
     error = {"status": "error", "error": "SceneError: zero-area face 3", "wall_s": 0}
+    both = {**saddle, "reason": free["reason"] + saddle["reason"][len(near["reason"]):]}
     cases = [near, far, saddle, free, stalled, error]
-    assert [corpus.failure_class(f) for f in cases] == [
-        "time_limit_near", "time_limit_far", "saddle", "free_hinges", "stalled", "error"]
+    assert [corpus.failure_class(f) for f in cases + [both]] == [
+        "time_limit_near", "time_limit_far", "saddle", "free_hinges", "stalled", "error", "saddle"]
     rows = [{"pattern": "a.svg", "load": "ok", "vertices": 4, "load_s": 0.0,
              "folds": [{**f, "percent": 0.5} for f in cases + [_fold()]]},
             {"pattern": "b.svg", "load": "refused", "error": "PatternError: ...", "load_s": 0.0}]
