@@ -136,3 +136,24 @@ def test_first_newton_step_is_a_quarter_on_large_meshes():
     first = res.info["attempts"][0]
     assert first["name"] == "newton" and first["options"]["first_step"] == 0.25
     assert res.converged and res.certificate.residual <= 1e-8
+
+
+def test_the_alarm_lets_a_numba_compilation_finish(monkeypatch):
+    """Rung inside numba's compiler (a frame from numba's folder), the alarm defers; elsewhere it raises."""
+    import signal
+    import sys
+
+    monkeypatch.setattr(auto, "_RETRY_S", 30.0)  # the deferred ring must not come during the test
+
+    alarm = auto._Alarm(60.0)
+    here = sys._getframe()
+    with pytest.raises(auto._TimeUp):
+        alarm._fire(signal.SIGALRM, here)
+    code = compile("def compiling(fire):\n    return fire()\n", auto._NUMBA_DIR + "fake_compiler.py", "exec")
+    scope = {}
+    exec(code, scope)
+    with alarm:
+        assert alarm.armed
+        scope["compiling"](lambda: alarm._fire(signal.SIGALRM, sys._getframe()))  # no _TimeUp
+        assert 20.0 < signal.getitimer(signal.ITIMER_REAL)[0] <= 30.0  # re-armed to ring again
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)

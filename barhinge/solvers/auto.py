@@ -53,7 +53,11 @@ indefinite tangent, a shift-invert Lanczos search of up to 900 restarts for
 the escape direction), and on rose.svg (6,000 unknowns) checking only between
 iterations let folds run 30 to 37 s at a 10 s limit.  The handler takes
 effect at the next Python bytecode, so the overrun is at most one compiled
-call (one sparse factorisation or one numba chunk).  The timer is not armed
+call (one sparse factorisation or one numba chunk), except during numba's
+just-in-time compilation of a kernel (the first call in a process with a cold
+cache), which the handler lets finish, ringing again every 50 ms: interrupted,
+the kernel would not be compiled and cached, and every later fold would stop
+there again.  The timer is not armed
 when the caller already has an interval timer or a ``SIGALRM`` handler of its
 own (both are restored as they were in any case), nor outside the main
 thread (signals are delivered only there); then the between-iterations check
@@ -62,10 +66,12 @@ alone applies.
 
 from __future__ import annotations
 
+import os
 import signal
 import threading
 import time
 
+import numba
 import numpy as np
 
 from .. import options
@@ -115,6 +121,12 @@ class _TimeUp(BaseException):
     """
 
 
+#: Source folder of numba: frames from there are a JIT compilation that the alarm lets finish.
+_NUMBA_DIR = os.path.dirname(numba.__file__) + os.sep
+#: Seconds after which an alarm deferred by a compilation rings again.
+_RETRY_S = 0.05
+
+
 class _Alarm:
     """One-shot ``SIGALRM`` at the deadline that raises `_TimeUp` (module doc, Time limit).
 
@@ -129,6 +141,15 @@ class _Alarm:
         self.previous = None
 
     def _fire(self, signum, frame):
+        # numba compiles a kernel in Python code on its first call in a process (tens of
+        # seconds from a cold cache); stopped there, the kernel would never be compiled and
+        # cached, and every later fold would stop in the same place: let it finish
+        f = frame
+        while f is not None:
+            if f.f_code.co_filename.startswith(_NUMBA_DIR):
+                signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+                return
+            f = f.f_back
         raise _TimeUp
 
     def __enter__(self):
