@@ -138,22 +138,38 @@ def test_first_newton_step_is_a_quarter_on_large_meshes():
     assert res.converged and res.certificate.residual <= 1e-8
 
 
-def test_the_alarm_lets_a_numba_compilation_finish(monkeypatch):
-    """Rung inside numba's compiler (a frame from numba's folder), the alarm defers; elsewhere it raises."""
-    import signal
-    import sys
+class _CompilingHessian(bh.Model):
+    """A model whose first Hessian is a 1 s "compilation" (numba's compile events around a sleep)."""
 
-    monkeypatch.setattr(auto, "_RETRY_S", 30.0)  # the deferred ring must not come during the test
+    compiled = False
 
-    alarm = auto._Alarm(60.0)
-    here = sys._getframe()
-    with pytest.raises(auto._TimeUp):
-        alarm._fire(signal.SIGALRM, here)
-    code = compile("def compiling(fire):\n    return fire()\n", auto._NUMBA_DIR + "fake_compiler.py", "exec")
-    scope = {}
-    exec(code, scope)
-    with alarm:
-        assert alarm.armed
-        scope["compiling"](lambda: alarm._fire(signal.SIGALRM, sys._getframe()))  # no _TimeUp
-        assert 20.0 < signal.getitimer(signal.ITIMER_REAL)[0] <= 30.0  # re-armed to ring again
-    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+    def hessian(self, x):
+        import time
+
+        import numba.core.event as ev
+
+        if not self.compiled:
+            ev.start_event("numba:compile")
+            try:
+                time.sleep(1.0)
+                self.compiled = True
+            finally:
+                ev.end_event("numba:compile")
+        return super().hessian(x)
+
+
+def test_the_time_limit_does_not_count_or_interrupt_numba_compilation():
+    """A kernel compiled on its first call is left to finish, and its time is not counted.
+
+    Interrupted, a cold-cache kernel would never be compiled and cached, and
+    every fold of a fresh checkout would stop in the compiler (measured: the
+    quick corpus study certified 8 of 10 folds from a cold cache).
+    """
+    import time
+
+    model = _CompilingHessian(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    t0 = time.perf_counter()
+    res = bh.fold(model, time_limit=0.2)
+    assert model.compiled  # the 1 s compilation ran to its end under a 0.2 s limit
+    assert time.perf_counter() - t0 >= 1.0
+    assert res.converged or "time limit of 0.2 s" in res.certificate.reason

@@ -53,11 +53,12 @@ indefinite tangent, a shift-invert Lanczos search of up to 900 restarts for
 the escape direction), and on rose.svg (6,000 unknowns) checking only between
 iterations let folds run 30 to 37 s at a 10 s limit.  The handler takes
 effect at the next Python bytecode, so the overrun is at most one compiled
-call (one sparse factorisation or one numba chunk), except during numba's
-just-in-time compilation of a kernel (the first call in a process with a cold
-cache), which the handler lets finish, ringing again every 50 ms: interrupted,
-the kernel would not be compiled and cached, and every later fold would stop
-there again.  The timer is not armed
+call (one sparse factorisation or one numba chunk).  Time that numba spends
+compiling kernels (their first call in a process with a cold cache: on the
+first fold of a fresh checkout, 20 to 30 s on a loaded machine) is not
+counted, and a compilation is never interrupted (the alarm rings again 50 ms
+later): stopped there, a kernel would never be compiled and cached, and every
+later fold would stop in the compiler again.  The timer is not armed
 when the caller already has an interval timer or a ``SIGALRM`` handler of its
 own (both are restored as they were in any case), nor outside the main
 thread (signals are delivered only there); then the between-iterations check
@@ -66,12 +67,12 @@ alone applies.
 
 from __future__ import annotations
 
-import os
 import signal
 import threading
 import time
 
 import numba
+import numba.core.event
 import numpy as np
 
 from .. import options
@@ -121,39 +122,64 @@ class _TimeUp(BaseException):
     """
 
 
-#: Source folder of numba: frames from there are a JIT compilation that the alarm lets finish.
-_NUMBA_DIR = os.path.dirname(numba.__file__) + os.sep
 #: Seconds after which an alarm deferred by a compilation rings again.
 _RETRY_S = 0.05
 
 
+class _Compiling(numba.core.event.Listener):
+    """Seconds numba has spent compiling since installed, and whether it is compiling now.
+
+    Listens to numba's ``"numba:compile"`` events (`numba.core.event`): a
+    kernel is compiled on its first call in a process whose cache is cold
+    (tens of seconds for the model's kernels on a loaded machine), a one-off
+    cost of the process that the time limit of a fold does not count.
+    """
+
+    def __init__(self):
+        self.depth = 0
+        self.started = 0.0
+        self.total = 0.0
+
+    def on_start(self, event):
+        if self.depth == 0:
+            self.started = time.perf_counter()
+        self.depth += 1
+
+    def on_end(self, event):
+        self.depth -= 1
+        if self.depth == 0:
+            self.total += time.perf_counter() - self.started
+
+
 class _Alarm:
-    """One-shot ``SIGALRM`` at the deadline that raises `_TimeUp` (module doc, Time limit).
+    """One-shot ``SIGALRM`` at the deadline of ``best`` that raises `_TimeUp` (module doc).
 
     Use as a context manager; it does nothing where it cannot be armed without
     disturbing the caller (not the main thread, no `signal.setitimer`, a timer
     or handler of the caller's own).
     """
 
-    def __init__(self, seconds: float):
-        self.seconds = seconds
+    def __init__(self, best: "_Best"):
+        self.best = best
         self.armed = False
         self.previous = None
 
     def _fire(self, signum, frame):
-        # numba compiles a kernel in Python code on its first call in a process (tens of
-        # seconds from a cold cache); stopped there, the kernel would never be compiled and
-        # cached, and every later fold would stop in the same place: let it finish
-        f = frame
-        while f is not None:
-            if f.f_code.co_filename.startswith(_NUMBA_DIR):
-                signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
-                return
-            f = f.f_back
+        # during a compilation, or with time left once compilation is discounted, ring again
+        # later: a kernel stopped mid-compilation would never be compiled and cached, and
+        # every later fold would stop in the compiler again
+        if self.best.compiling.depth > 0:
+            signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+            return
+        left = self.best.remaining()
+        if left > 0.0:
+            signal.setitimer(signal.ITIMER_REAL, left)
+            return
         raise _TimeUp
 
     def __enter__(self):
-        if not (np.isfinite(self.seconds) and hasattr(signal, "setitimer")
+        left = self.best.remaining()
+        if not (np.isfinite(left) and hasattr(signal, "setitimer")
                 and threading.current_thread() is threading.main_thread()):
             return self
         if signal.getitimer(signal.ITIMER_REAL) != (0.0, 0.0) or \
@@ -161,7 +187,7 @@ class _Alarm:
             return self
         self.previous = signal.signal(signal.SIGALRM, self._fire)
         self.armed = True
-        signal.setitimer(signal.ITIMER_REAL, max(self.seconds, 1e-6))
+        signal.setitimer(signal.ITIMER_REAL, max(left, 1e-6))
         return self
 
     def __exit__(self, *exc):
@@ -180,7 +206,9 @@ class _Best:
         #: (residual, x, hinge branches) of the best state, replaced in one assignment
         #: so that the alarm cannot leave a state paired with another state's branches
         self.kept = (np.inf, None, None)
+        #: time.perf_counter() at which the time limit is spent, not counting compilation
         self.deadline = np.inf
+        self.compiling = _Compiling()
         self.callback = None
 
     @property
@@ -195,9 +223,13 @@ class _Best:
     def branch(self):
         return self.kept[2]
 
+    def remaining(self) -> float:
+        """Seconds left of the time limit, numba's compilation time not counted."""
+        return self.deadline + self.compiling.total - time.perf_counter()
+
     def tick(self):
-        """Raise `_TimeUp` once the deadline has passed."""
-        if time.perf_counter() > self.deadline:
+        """Raise `_TimeUp` once the time limit is spent (not while numba compiles)."""
+        if self.compiling.depth == 0 and self.remaining() < 0.0:
             raise _TimeUp
 
     def offer(self, x, residual, at_target=True):
@@ -332,7 +364,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
     last_reason = ""
     for name, kind, settings in plan:
         entry = {"name": name, "options": dict(settings)}
-        if time.perf_counter() > best.deadline:
+        if best.remaining() < 0.0:
             entry.update(outcome="skipped: time limit", residual=None, time_s=0.0)
             record.append(entry)
             continue
@@ -341,7 +373,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
         outcome = None
         try:
             # the alarm is armed only while the attempt computes (module doc, Time limit)
-            with _Alarm(best.deadline - ta):
+            with numba.core.event.install_listener("numba:compile", best.compiling), _Alarm(best):
                 outcome = _run_one(model, kind, settings, best, tol)
         except _TimeUp:
             if outcome is None:  # (the alarm may ring just after a converged attempt returned)
