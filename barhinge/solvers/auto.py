@@ -37,8 +37,9 @@ options, outcome (``"converged"``, ``"not converged: <reason>"``,
 known and its time.  If no attempt converges, the result is the state at the
 requested percent with the smallest relative residual seen by any attempt
 (relaxation and dynamics states, Newton's iterates at the final stage), and its
-certificate says ``"not converged"`` with the measured residual and the last
-attempt's reason.
+certificate says ``"not converged"`` with the measured residual, the last
+attempt's reason and, where the mesh has interior edges without a hinge
+spring, their count (:func:`free_hinges`).
 
 Time limit
 ----------
@@ -159,7 +160,7 @@ class _Alarm:
     or handler of the caller's own).
     """
 
-    def __init__(self, best: "_Best"):
+    def __init__(self, best: _Best):
         self.best = best
         self.armed = False
         self.previous = None
@@ -316,8 +317,10 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
     max_steps : int
         Step budget of each relaxation and dynamics attempt.
     time_limit : float, optional
-        Seconds for all attempts together; the attempt running when it is
-        spent stops, the rest are skipped.  Default: no limit.
+        Seconds for all attempts together, numba's compilation time not
+        counted (module doc, Time limit); the attempt running when it is
+        spent stops, inside an iteration if need be, and the rest are
+        skipped.  Default: no limit.
     attempts : sequence of str, optional
         Names of the attempts to run, in order (default all five of the module
         doc): a subset lets a caller skip routes it knows fail.
