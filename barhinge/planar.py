@@ -951,7 +951,10 @@ def pattern_from_segments(segments, assignments, fold_angles, priority, tol, sou
 
     Returns
     -------
-    Same as `pattern_from_graph`.
+    Same as `pattern_from_graph`; its notes begin, where a crease or cut line
+    overlaps a border line, with the share of each assignment's drawn length
+    read as border there (rose.svg, drawn over a border-coloured construction
+    grid, loses 44 % of its mountain and 54 % of its valley length).
     """
     seg = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2)
     assignments = np.asarray(assignments, dtype="<U1")
@@ -960,6 +963,7 @@ def pattern_from_segments(segments, assignments, fold_angles, priority, tol, sou
     x, idx = merge_vertices(seg.reshape(-1, 2), tol)
     e = idx.reshape(-1, 2)
     keep = clean_edges(e, priority)
+    lost = _lost_to_border(x, e, assignments, keep)
     e, origin = e[keep], keep
     # merging moves vertices by up to tol, which can make edges cross anew:
     # split until nothing changes (a few passes at most on real drawings)
@@ -968,9 +972,15 @@ def pattern_from_segments(segments, assignments, fold_angles, priority, tol, sou
         x, e, sub = split_segments(x, e, tol)
         origin = origin[sub]
         keep = clean_edges(e, priority[origin])
+        for a, length in _lost_to_border(x, e, assignments[origin], keep).items():
+            lost[a] = lost.get(a, 0.0) + length
         e, origin = e[keep], origin[keep]
         if len(x) == n_before and len(e) == m_before:
             break
+    drawn = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
+    lost_note = ", ".join(
+        f"{a} {100.0 * lost[a] / drawn[assignments == a].sum():.3g} %" for a in sorted(lost)
+        if lost[a] > 1e-9 * max(float(drawn.sum()), 1e-300))
     x, e, _ = compact(x, e, [])
     # label = identical (assignment, angle)
     _, label = np.unique(
@@ -978,4 +988,29 @@ def pattern_from_segments(segments, assignments, fold_angles, priority, tol, sou
         axis=0, return_inverse=True)
     x, e, label, kept = remove_collinear_vertices(x, e, label.reshape(-1), max_angle)
     origin = origin[kept]
-    return pattern_from_graph(x, e, assignments[origin], fold_angles[origin], source)
+    out = pattern_from_graph(x, e, assignments[origin], fold_angles[origin], source)
+    if lost_note:
+        out[-1].insert(0, "lines drawn over border lines are read as border where they overlap (the "
+                          f"border wins, as in Origami Simulator); share of their drawn length lost: {lost_note}")
+    return out
+
+
+def _lost_to_border(x, edges, assignments, keep) -> dict:
+    """Length, per assignment, of the non-border edges dropped as duplicates of a kept border edge.
+
+    ``keep`` are the indices `clean_edges` kept among ``edges`` (m, 2) with
+    ``assignments`` (m,); a dropped edge whose vertex pair is a kept ``B``
+    edge's lost its crease to the border (priority 0 wins).
+    """
+    key = np.sort(np.asarray(edges, dtype=np.int64).reshape(-1, 2), axis=1)
+    kept = np.zeros(len(key), dtype=bool)
+    kept[keep] = True
+    border = {tuple(k) for k in key[kept & (assignments == "B")].tolist()}
+    out = {}
+    if not border:
+        return out
+    for i in np.flatnonzero(~kept & (assignments != "B") & (key[:, 0] != key[:, 1])):
+        if tuple(key[i].tolist()) in border:
+            a = str(assignments[i])
+            out[a] = out.get(a, 0.0) + float(np.linalg.norm(x[key[i, 1]] - x[key[i, 0]]))
+    return out

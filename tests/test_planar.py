@@ -122,3 +122,22 @@ def test_trace_faces_orientation():
     f = planar.trace_faces(x, e)
     areas = sorted(f.area.tolist())
     assert areas == pytest.approx([-1.0, 0.5, 0.5])
+
+
+def test_crease_drawn_over_a_border_line_loses_there_and_says_how_much():
+    """rose.svg draws its creases over a border-coloured grid: the note gives the share lost.
+
+    A mountain line from (0, 5) to (10, 5) crosses the square; a second one
+    runs along the bottom border from (2, 0) to (8, 0) (6 of 16 drawn units
+    overlap the border: 37.5 %); the valley line does not overlap.
+    """
+    segs = square_border() + [((0, 5), (10, 5)), ((2, 0), (8, 0)), ((5, 5), (5, 10))]
+    p, notes = run(segs, "BBBB" + "MMV")
+    m = p.edges[p.assignments == "M"]
+    assert len(m) == 2 and np.all(p.vertices[m][..., 1] == 5.0)  # the crossing crease (split at the
+    # valley's end) only: the bottom side stays border
+    lost = [n for n in notes if n.startswith("lines drawn over border lines")]
+    assert lost == ["lines drawn over border lines are read as border where they overlap (the border wins, "
+                    "as in Origami Simulator); share of their drawn length lost: M 37.5 %"]
+    _, notes = run(square_border() + [((0, 5), (10, 5))], "BBBBM")
+    assert not any(n.startswith("lines drawn over") for n in notes)
