@@ -137,7 +137,8 @@ def test_crease_drawn_over_a_border_line_loses_there_and_says_how_much():
     assert len(m) == 2 and np.all(p.vertices[m][..., 1] == 5.0)  # the crossing crease (split at the
     # valley's end) only: the bottom side stays border
     lost = [n for n in notes if n.startswith("lines drawn over border lines")]
-    assert lost == ["lines drawn over border lines are read as border where they overlap (the border wins, "
-                    "as in Origami Simulator); share of their drawn length lost: M 37.5 %"]
+    expected = ("lines drawn over border lines are read as border where they overlap (the border wins, "
+                "as in Origami Simulator); share of their drawn length lost: M 37.5 %")
+    assert lost == [expected]
     _, notes = run(square_border() + [((0, 5), (10, 5))], "BBBBM")
     assert not any(n.startswith("lines drawn over") for n in notes)
