@@ -329,3 +329,41 @@ def test_colour_parser():
     assert parse_colour("rgb(0 0 255)") == (0, 0, 255)
     with pytest.raises(ValueError):
         parse_colour("#12")
+
+
+def test_rose_says_how_much_crease_its_border_grid_covers():
+    """rose.svg draws its creases over a black construction grid (border wins, as in Origami Simulator).
+
+    The share of the mountain and valley length lost that the import reports
+    is what is missing from the imported pattern: drawn length (the raw
+    <line> and <polygon> elements, measured here from the XML) minus the
+    length of the pattern's edges of that assignment, over the drawn length.
+    """
+    import re
+    import xml.etree.ElementTree as ET
+
+    path = ASSETS / "needsCollisions" / "rose.svg"
+    drawn = {}
+    for el in ET.parse(path).getroot().iter():
+        tag = el.tag.rsplit("}", 1)[-1]
+        if tag == "line":
+            pts = np.array([[el.get("x1"), el.get("y1")], [el.get("x2"), el.get("y2")]], dtype=float)
+        elif tag == "polygon":
+            pts = np.array(re.split(r"[\s,]+", el.get("points").strip()), dtype=float).reshape(-1, 2)
+            pts = np.vstack([pts, pts[:1]])
+        else:
+            continue
+        kind = el.get("stroke").upper()
+        drawn[kind] = drawn.get(kind, 0.0) + float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pattern = barhinge.load(path)
+    note = next(str(w.message) for w in caught if "lines drawn over border lines" in str(w.message))
+    share = {k: float(v) / 100 for k, v in re.findall(r"([MVF]) ([0-9.]+) %", note)}
+    x = np.asarray(pattern.vertices)[:, :2]
+    e = np.asarray(pattern.edges)
+    length = np.linalg.norm(x[e[:, 1]] - x[e[:, 0]], axis=1)
+    for a, colour in (("M", "#FF0000"), ("V", "#0000FF")):
+        kept = float(length[np.asarray(pattern.assignments) == a].sum())
+        assert share[a] == pytest.approx(1.0 - kept / drawn[colour], abs=1e-3)
+    assert share["M"] > 0.4 and share["V"] > 0.5
