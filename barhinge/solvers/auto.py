@@ -85,9 +85,9 @@ from ..result import build_result
 _HANDOVER = 1e-3
 
 #: Smallest continuation stage of the first Newton attempt: six halvings of a
-#: whole first step (four of a quarter step), then the next attempt (a continuation that needs smaller stages
-#: spent 2 to 4 s halving down to 1e-4 on box.fold, where relaxation + Newton
-#: then converged in 0.04 to 0.2 s).
+#: whole first step (four of a quarter step), then the next attempt (a
+#: continuation that needs smaller stages spent 2 to 4 s halving down to 1e-4 on
+#: box.fold, where relaxation + Newton then converged in 0.04 to 0.2 s).
 _FAIL_FAST = 1.0 / 64.0
 
 
