@@ -32,7 +32,10 @@ certified equilibria (the goal of issue 17); ``every_failure_diagnosed``
 (robustness): every fold that is not certified carries a diagnosis (a
 non-empty reason or error message); ``no_crash`` (robustness): no fold
 crashes; ``study_time`` (performance): load, triangulation and every fold
-together take at most 600 s on one core.  A gallery shows every 100 % state.
+together take at most 600 s on one core.  The folds that are not certified are
+also counted by measured class (`failure_class`: saddle, free hinges, time
+limit near or far from equilibrium, stalled, error).  A gallery shows every
+100 % state.
 """
 
 from __future__ import annotations
@@ -188,6 +191,41 @@ def diagnosis(fold: dict) -> str:
     return (fold.get("reason") or fold.get("error") or "").strip()
 
 
+#: Classes of the folds that are not certified, in report order (`failure_class`).
+FAILURE_CLASSES = ("saddle", "free_hinges", "time_limit_near", "time_limit_far", "stalled", "error")
+
+#: Residual below which a fold stopped by the time limit counts as near equilibrium (the
+#: certificate's own threshold for analysing stability, `barhinge.certificate.STABILITY_RESIDUAL`).
+NEAR_RESIDUAL = 1e-4
+
+
+def failure_class(fold: dict) -> str:
+    """The measured class of a fold that is not certified, from its certificate and reason.
+
+    ``saddle``: the state is within `NEAR_RESIDUAL` of equilibrium and
+    unstable (negative modes: no minimum where the solver searched, the
+    hypar at 100 %); ``free_hinges``: otherwise, the scene has interior edges
+    without a hinge spring, free rotations (undriven hinges U, drawn in
+    magenta, or border lines inside the sheet: rose.svg's border-coloured
+    construction grid leaves 1,977); ``time_limit_near`` / ``time_limit_far``: the time
+    limit stopped the last attempt with the best residual below / above
+    `NEAR_RESIDUAL` (the solver's cost, mostly meshes above 1,000 nodes);
+    ``stalled``: every attempt stopped on its own (its messages say why);
+    ``error``: a project error, divergence, refusal or crash.
+    """
+    reason = diagnosis(fold)
+    if "residual" not in fold or fold.get("outcome") in ("diverged", "crash", "project_error"):
+        return "error"
+    if "the state is unstable" in reason:
+        return "saddle"
+    if "without a hinge spring" in reason:
+        return "free_hinges"
+    if "time limit" in reason:
+        near = np.isfinite(fold["residual"]) and fold["residual"] <= NEAR_RESIDUAL
+        return "time_limit_near" if near else "time_limit_far"
+    return "stalled"
+
+
 def _count(outcomes) -> dict[str, int]:
     outcomes = list(outcomes)
     return {o: outcomes.count(o) for o in OUTCOMES}
@@ -209,6 +247,10 @@ def run(config: dict, map_points) -> dict:
     uncertified = [(r["pattern"], f) for r in loaded for f in r["folds"] if f["outcome"] != "certified"]
     undiagnosed = [f"{name} @ {f['percent']:g}" for name, f in uncertified if not diagnosis(f)]
     undiagnosed += [r["pattern"] for r in rows if r["load"] != "ok" and not r.get("error")]
+    failures = {c: 0 for c in FAILURE_CLASSES}
+    for _, f in uncertified:
+        failures[failure_class(f)] += 1
+    failures["error"] += sum(r["load"] != "ok" for r in rows)
     n_tries = len(outcomes)
     fraction = counts["certified"] / n_tries if n_tries else math.nan
     fold_wall = float(sum(f.get("wall_s", 0.0) for f in folds))
@@ -242,6 +284,7 @@ def run(config: dict, map_points) -> dict:
         "n_loaded": len(loaded),
         "n_refused": sum(r["load"] == "refused" for r in rows),
         "outcomes": counts,
+        "failure_classes": failures,
         "by_percent": by_pct,
         "certified_fraction": fraction,
         "undiagnosed": undiagnosed,
@@ -312,7 +355,8 @@ def report(doc: dict, out_dir: Path) -> None:
                              f"{f.get('winner') or '-'} | {fmt(f['residual'], 2)} | {fmt(f['reaction'], 2)} | "
                              f"{_cell(modes, 60)} | {fmt(f['max_strain'], 3)} | {fmt(f['wall_s'], 3)} |")
             if f["outcome"] != "certified":
-                diag.append(f"| {row['pattern']} | {pct} | {f['outcome']} | {_cell(diagnosis(f), 300) or '**none**'} |")
+                diag.append(f"| {row['pattern']} | {pct} | {f['outcome']} ({failure_class(f).replace('_', ' ')}) | "
+                            f"{_cell(diagnosis(f), 300) or '**none**'} |")
     per_pct = ["| percent | " + " | ".join(o.replace("_", " ") for o in OUTCOMES if o != "load_refused") + " |",
                "| --- |" + " --- |" * (len(OUTCOMES) - 1)]
     for p, c in r["by_percent"].items():
@@ -327,6 +371,14 @@ def report(doc: dict, out_dir: Path) -> None:
         f"{fmt(r['fold_wall_s'])} s, load and triangulation {fmt(r['load_wall_s'])} s (executor: "
         f"{doc.get('provenance', {}).get('executor', '?')}).\n\n"
         "## Outcomes per percent\n\n" + "\n".join(per_pct) + "\n\n"
+        "## Folds that are not certified, by class\n\n"
+        "Measured from each fold's certificate and reason (`studies.corpus.failure_class`): saddle (within "
+        f"{fmt(NEAR_RESIDUAL)} of equilibrium and unstable), free hinges (otherwise, the sheet has interior "
+        "edges without a hinge spring: free rotations), time limit with the best residual below / above "
+        f"{fmt(NEAR_RESIDUAL)}, stalled (every attempt stopped on its own), error.\n\n"
+        "| class | folds |\n| --- | --- |\n"
+        + "\n".join(f"| {c.replace('_', ' ')} | {r['failure_classes'][c]} |" for c in FAILURE_CLASSES
+                    if c in r.get("failure_classes", {})) + "\n\n"
         "## Folds that are not certified, with their diagnosis\n\n"
         + ("\n".join(diag) if len(diag) > 2 else "None.") + "\n\n"
         "## Every fold\n\n"

@@ -9,6 +9,7 @@ import barhinge as bh
 from barhinge import patterns
 from barhinge.errors import SceneError
 from barhinge.mesh import triangulate
+from barhinge.solvers import auto
 from studies.data import data_dir
 
 from test_certificate import sliver_strip
@@ -75,3 +76,100 @@ def test_merlin_model_is_sent_to_the_path_solver():
 def test_bad_options_are_project_errors(options, word):
     with pytest.raises(SceneError, match=word):
         bh.fold(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6), **options)
+
+
+class _SlowHessian(bh.Model):
+    """A model whose Hessian takes 30 s: one Newton iteration outlasts any short time limit."""
+
+    def hessian(self, x):
+        import time
+        time.sleep(30.0)
+        return super().hessian(x)
+
+
+def test_time_limit_holds_inside_an_iteration():
+    """The deadline interrupts a computation inside a Newton iteration (the alarm, auto's doc).
+
+    Checked between iterations only, this fold would run one 30 s Hessian per
+    attempt: 150 s.  The 0.3 s limit must stop it within a few seconds.
+    """
+    import time
+
+    model = _SlowHessian(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    t0 = time.perf_counter()
+    res = bh.fold(model, time_limit=0.3)
+    assert time.perf_counter() - t0 < 10.0
+    outcomes = [a["outcome"] for a in res.info["attempts"]]
+    assert outcomes[0] == "not converged: time limit of 0.3 s spent during newton"
+    assert all(o == "skipped: time limit" for o in outcomes[1:])
+    assert res.certificate.status == "not converged" and model.percent == 0.6
+    # the caller's SIGALRM disposition is left as it was
+    import signal
+    assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None)
+    assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+def test_an_unanswered_fold_names_its_free_hinges():
+    """Interior edges without a hinge spring are counted in the reason (rose.svg has 1,977).
+
+    The Miura's middle crease is made an undriven hinge U: one free rotation
+    between the two halves; the 1 ms limit leaves the fold unanswered.
+    """
+    cp = patterns.miura(2, 2)
+    mesh = triangulate(cp)
+    crease = int(np.flatnonzero(np.isin(mesh.assignments, ["M", "V"]))[0])
+    mesh.assignments[crease] = "U"
+    model = bh.Model(bh.Scene(mesh, percent=0.6))
+    assert auto.free_hinges(model) == 1
+    assert auto.free_hinges(bh.Model(bh.Scene(triangulate(cp), percent=0.6))) == 0
+    res = bh.fold(model, time_limit=1e-3)
+    assert not res.converged
+    assert "the sheet has 1 interior edge(s) without a hinge spring" in res.certificate.reason
+
+
+def test_first_newton_step_is_a_quarter_on_large_meshes():
+    small = bh.Model(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    large = bh.Model(bh.Scene(triangulate(patterns.miura(12, 12)), percent=0.6))
+    assert small.n_nodes < auto.LARGE_MESH <= large.n_nodes
+    assert auto.first_step(small) == 1.0 and auto.first_step(large) == 0.25
+    res = bh.fold(large)
+    first = res.info["attempts"][0]
+    assert first["name"] == "newton" and first["options"]["first_step"] == 0.25
+    assert res.converged and res.certificate.residual <= 1e-8
+
+
+class _CompilingHessian(bh.Model):
+    """A model whose first Hessian is a 1 s "compilation" (numba's compile events around a sleep)."""
+
+    compiled = False
+
+    def hessian(self, x):
+        import time
+
+        import numba.core.event as ev
+
+        if not self.compiled:
+            ev.start_event("numba:compile")
+            try:
+                time.sleep(1.0)
+                self.compiled = True
+            finally:
+                ev.end_event("numba:compile")
+        return super().hessian(x)
+
+
+def test_the_time_limit_does_not_count_or_interrupt_numba_compilation():
+    """A kernel compiled on its first call is left to finish, and its time is not counted.
+
+    Interrupted, a cold-cache kernel would never be compiled and cached, and
+    every fold of a fresh checkout would stop in the compiler (measured: the
+    quick corpus study certified 8 of 10 folds from a cold cache).
+    """
+    import time
+
+    model = _CompilingHessian(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    t0 = time.perf_counter()
+    res = bh.fold(model, time_limit=0.2)
+    assert model.compiled  # the 1 s compilation ran to its end under a 0.2 s limit
+    assert time.perf_counter() - t0 >= 1.0
+    assert res.converged or "time limit of 0.2 s" in res.certificate.reason

@@ -5,11 +5,14 @@ the flat sheet, until one ends in an equilibrium whose certificate
 (`barhinge.certificate`) has a relative residual at most ``tol`` at the
 requested percent:
 
-1. ``newton``: Newton with fold-percent continuation, first step the whole way
-   (`barhinge.solvers.newton.solve`), giving up after six halvings of its
-   stage (``min_step = 1/64``).  Quadratic convergence; on the patterns that
-   fold at all this is the cheapest route (measured in the report of issue 17:
+1. ``newton``: Newton with fold-percent continuation
+   (`barhinge.solvers.newton.solve`), giving up once its stage is below
+   ``min_step = 1/64``.  Quadratic convergence; on the patterns that fold at
+   all this is the cheapest route (measured in the report of issue 17:
    flapping bird at 60 %, Miura 10x10 at 90 %, the simple bases at 100 %).
+   The first step is the whole way on meshes of fewer than
+   :data:`LARGE_MESH` nodes and a quarter of it on larger ones
+   (:func:`first_step`).
 2. ``relax+newton``: kinetic dynamic relaxation at the target percent from the
    flat sheet (robust far from equilibrium, no factorisation), finished by
    Newton once the residual is below ``1e-3`` (`barhinge.solvers.relax.solve`
@@ -34,16 +37,43 @@ options, outcome (``"converged"``, ``"not converged: <reason>"``,
 known and its time.  If no attempt converges, the result is the state at the
 requested percent with the smallest relative residual seen by any attempt
 (relaxation and dynamics states, Newton's iterates at the final stage), and its
-certificate says ``"not converged"`` with the measured residual and the last
-attempt's reason.  With ``time_limit`` each attempt stops when the total time
-is spent (checked at every Newton iteration, every relaxation chunk, every
-explicit check).
+certificate says ``"not converged"`` with the measured residual, the last
+attempt's reason and, where the mesh has interior edges without a hinge
+spring, their count (:func:`free_hinges`).
+
+Time limit
+----------
+With ``time_limit`` the attempt running when the total time is spent stops
+and the rest are skipped.  The deadline is checked at every state an attempt
+reports (every Newton iteration, relaxation chunk and explicit check) and, in
+the main thread of a process on a system with POSIX interval timers, also by
+a one-shot ``SIGALRM`` timer armed for the deadline (`signal.setitimer`), whose
+handler raises inside whatever the attempt is computing: a single Newton
+iteration can hold a long computation (several trial factorisations of an
+indefinite tangent, a shift-invert Lanczos search of up to 900 restarts for
+the escape direction), and on rose.svg (6,000 unknowns) checking only between
+iterations let folds run 30 to 37 s at a 10 s limit.  The handler takes
+effect at the next Python bytecode, so the overrun is at most one compiled
+call (one sparse factorisation or one numba chunk).  Time that numba spends
+compiling kernels (their first call in a process with a cold cache: on the
+first fold of a fresh checkout, 20 to 30 s on a loaded machine) is not
+counted, and a compilation is never interrupted (the alarm rings again 50 ms
+later): stopped there, a kernel would never be compiled and cached, and every
+later fold would stop in the compiler again.  The timer is not armed
+when the caller already has an interval timer or a ``SIGALRM`` handler of its
+own (both are restored as they were in any case), nor outside the main
+thread (signals are delivered only there); then the between-iterations check
+alone applies.
 """
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 
+import numba
+import numba.core.event
 import numpy as np
 
 from .. import options
@@ -54,15 +84,119 @@ from ..result import build_result
 #: Relative residual at which relaxation and dynamics hand over to Newton.
 _HANDOVER = 1e-3
 
-#: Smallest continuation stage of the first Newton attempt: six halvings of the
-#: first step, then the next attempt (a continuation that needs smaller stages
-#: spent 2 to 4 s halving down to 1e-4 on box.fold, where relaxation + Newton
-#: then converged in 0.04 to 0.2 s).
+#: Smallest continuation stage of the first Newton attempt: six halvings of a
+#: whole first step (four of a quarter step), then the next attempt (a
+#: continuation that needs smaller stages spent 2 to 4 s halving down to 1e-4 on
+#: box.fold, where relaxation + Newton then converged in 0.04 to 0.2 s).
 _FAIL_FAST = 1.0 / 64.0
 
 
-class _TimeUp(Exception):
-    """Raised from a solver callback when the time limit of `solve` is spent."""
+#: Nodes from which the first Newton attempt starts with a quarter of the fold (`first_step`).
+LARGE_MESH = 400
+
+
+def first_step(model) -> float:
+    """First continuation step of the first Newton attempt: 1 below `LARGE_MESH` nodes, else 1/4.
+
+    On a large sheet a first step the whole way lands far from equilibrium,
+    where Newton on an indefinite tangent (shifted factorisations) creeps for
+    tens of iterations, each a sparse factorisation; four quarter steps stay
+    near the path.  Measured (issue 17, sparse factorisations to a relative
+    residual of 1e-8, first step 1 / 1/4; iteration counts do not depend on
+    the machine's load): huffmanWaterbomb 75 % (440 nodes) 179 / 99,
+    Origami_Sphere_16Flaps 50 % (825) 98 / 61, scale 50 % (1,082) 140 / 70,
+    helloworld 25 % (1,331) 131 / 50, HexTriFlatFoldableTess 25 % (1,368)
+    75 / 40, polygami 25 % (2,056) 164 / 82, BoxPleatInOutWave 25 % (2,601)
+    25 / 26, BoxPleatPyramid 50 % (2,704) 30 / 49: 842 / 477 in all.  On
+    small sheets the whole step is cheaper: flappingBird 100 % (24 nodes)
+    31 / 71.
+    """
+    return 1.0 if int(model.n_nodes) < LARGE_MESH else 0.25
+
+
+class _TimeUp(BaseException):
+    """Raised when the time limit of `solve` is spent (from a solver callback or the alarm).
+
+    A `BaseException`, like `KeyboardInterrupt`, so that no ``except
+    Exception`` inside a solver or a library it calls can swallow it when the
+    alarm raises it in the middle of their work.
+    """
+
+
+#: Seconds after which an alarm deferred by a compilation rings again.
+_RETRY_S = 0.05
+
+
+class _Compiling(numba.core.event.Listener):
+    """Seconds numba has spent compiling since installed, and whether it is compiling now.
+
+    Listens to numba's ``"numba:compile"`` events (`numba.core.event`): a
+    kernel is compiled on its first call in a process whose cache is cold
+    (tens of seconds for the model's kernels on a loaded machine), a one-off
+    cost of the process that the time limit of a fold does not count.
+    """
+
+    def __init__(self):
+        self.depth = 0
+        self.started = 0.0
+        self.total = 0.0
+
+    def on_start(self, event):
+        if self.depth == 0:
+            self.started = time.perf_counter()
+        self.depth += 1
+
+    def on_end(self, event):
+        self.depth -= 1
+        if self.depth == 0:
+            self.total += time.perf_counter() - self.started
+
+
+class _Alarm:
+    """One-shot ``SIGALRM`` at the deadline of ``best`` that raises `_TimeUp` (module doc).
+
+    Use as a context manager; it does nothing where it cannot be armed without
+    disturbing the caller (not the main thread, no `signal.setitimer`, a timer
+    or handler of the caller's own).
+    """
+
+    def __init__(self, best: _Best):
+        self.best = best
+        self.armed = False
+        self.previous = None
+
+    def _fire(self, signum, frame):
+        # during a compilation, or with time left once compilation is discounted, ring again
+        # later: a kernel stopped mid-compilation would never be compiled and cached, and
+        # every later fold would stop in the compiler again
+        if self.best.compiling.depth > 0:
+            signal.setitimer(signal.ITIMER_REAL, _RETRY_S)
+            return
+        left = self.best.remaining()
+        if left > 0.0:
+            signal.setitimer(signal.ITIMER_REAL, left)
+            return
+        raise _TimeUp
+
+    def __enter__(self):
+        left = self.best.remaining()
+        if not (np.isfinite(left) and hasattr(signal, "setitimer")
+                and threading.current_thread() is threading.main_thread()):
+            return self
+        if signal.getitimer(signal.ITIMER_REAL) != (0.0, 0.0) or \
+                signal.getsignal(signal.SIGALRM) not in (signal.SIG_DFL, None):
+            return self
+        self.previous = signal.signal(signal.SIGALRM, self._fire)
+        self.armed = True
+        signal.setitimer(signal.ITIMER_REAL, max(left, 1e-6))
+        return self
+
+    def __exit__(self, *exc):
+        if self.armed:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, self.previous)
+            self.armed = False
+        return False
 
 
 class _Best:
@@ -70,30 +204,69 @@ class _Best:
 
     def __init__(self, model: Model):
         self.model = model
-        self.residual = np.inf
-        self.x = None
-        self.branch = None
+        #: (residual, x, hinge branches) of the best state, replaced in one assignment
+        #: so that the alarm cannot leave a state paired with another state's branches
+        self.kept = (np.inf, None, None)
+        #: time.perf_counter() at which the time limit is spent, not counting compilation
         self.deadline = np.inf
+        self.compiling = _Compiling()
         self.callback = None
 
+    @property
+    def residual(self):
+        return self.kept[0]
+
+    @property
+    def x(self):
+        return self.kept[1]
+
+    @property
+    def branch(self):
+        return self.kept[2]
+
+    def remaining(self) -> float:
+        """Seconds left of the time limit, numba's compilation time not counted."""
+        return self.deadline + self.compiling.total - time.perf_counter()
+
     def tick(self):
-        """Raise `_TimeUp` once the deadline has passed."""
-        if time.perf_counter() > self.deadline:
+        """Raise `_TimeUp` once the time limit is spent (not while numba compiles)."""
+        if self.compiling.depth == 0 and self.remaining() < 0.0:
             raise _TimeUp
 
     def offer(self, x, residual, at_target=True):
         """Keep ``x`` (with the model's branches) if it is the best state at the target."""
         self.tick()
         if at_target and np.isfinite(residual) and residual < self.residual and np.all(np.isfinite(x)):
-            self.residual = float(residual)
-            self.x = np.array(x, dtype=np.float64, copy=True)
-            self.branch = np.array(self.model.hinge_state, copy=True)
+            self.kept = (float(residual), np.array(x, dtype=np.float64, copy=True),
+                         np.array(self.model.hinge_state, copy=True))
 
 
-def _attempts(tol: float, max_steps: int):
-    """(name, kind, options) of every attempt, in order (module doc)."""
+def free_hinges(model) -> int:
+    """Interior edges of the mesh (two faces) that carry no hinge spring: free rotations.
+
+    Undriven hinges (``U``) and border lines drawn inside the sheet (read as
+    ``U`` by `barhinge.planar`) join two faces with nothing resisting their
+    rotation (Origami Simulator gives them no crease spring either), so each
+    is a mechanism of the sheet unless the faces around it lock it.  A fold
+    that finds no equilibrium names their count in its reason: on rose.svg,
+    whose construction grid is drawn in the border colour over the creases,
+    there are 1,977, and its lowest-mode searches meet a cluster of zero
+    eigenvalues that Lanczos cannot resolve.  0 for a model without a mesh.
+    """
+    mesh = getattr(getattr(model, "scene", None), "mesh", None)
+    hinged = getattr(model, "hinge_edges", None)
+    if mesh is None or hinged is None:
+        return 0
+    ef = np.asarray(mesh.edge_faces())
+    free = (ef[:, 0] >= 0) & (ef[:, 1] >= 0)
+    free[np.asarray(hinged, dtype=np.int64)] = False
+    return int(np.count_nonzero(free))
+
+
+def _attempts(tol: float, max_steps: int, start: float = 1.0):
+    """(name, kind, options) of every attempt, in order (module doc); ``start``: `first_step`."""
     return [
-        ("newton", "newton", dict(tol=tol, min_step=_FAIL_FAST)),
+        ("newton", "newton", dict(tol=tol, first_step=start, min_step=_FAIL_FAST)),
         ("relax+newton", "relax", dict(tol=tol, newton_below=_HANDOVER, max_steps=max_steps)),
         ("newton-small-steps", "newton", dict(tol=tol, first_step=0.1, max_iter=80, max_step=0.1)),
         ("explicit+newton", "explicit", dict(tol=_HANDOVER, max_steps=max_steps)),
@@ -144,8 +317,10 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
     max_steps : int
         Step budget of each relaxation and dynamics attempt.
     time_limit : float, optional
-        Seconds for all attempts together; the attempt running when it is
-        spent stops, the rest are skipped.  Default: no limit.
+        Seconds for all attempts together, numba's compilation time not
+        counted (module doc, Time limit); the attempt running when it is
+        spent stops, inside an iteration if need be, and the rest are
+        skipped.  Default: no limit.
     attempts : sequence of str, optional
         Names of the attempts to run, in order (default all five of the module
         doc): a subset lets a caller skip routes it knows fail.
@@ -173,7 +348,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             f"auto: folds a Scene or Model, not a {type(scene_or_model).__name__}; a MerlinModel "
             "(loads, no fold percent) follows its path with solver='arclength'")
     model = scene_or_model if isinstance(scene_or_model, Model) else Model(scene_or_model)
-    plan = _attempts(tol, max_steps)
+    plan = _attempts(tol, max_steps, first_step(model))
     names = [p[0] for p in plan]
     if attempts is not None:
         unknown = [a for a in attempts if a not in names]
@@ -185,32 +360,41 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
     best.deadline = t0 + time_limit if time_limit is not None else np.inf
     best.callback = callback
     start_branch = np.array(model.hinge_state, copy=True)
+    target = float(model.percent)
     record = []
     done = None
     total_steps = 0
     last_reason = ""
     for name, kind, settings in plan:
         entry = {"name": name, "options": dict(settings)}
-        if time.perf_counter() > best.deadline:
+        if best.remaining() < 0.0:
             entry.update(outcome="skipped: time limit", residual=None, time_s=0.0)
             record.append(entry)
             continue
         model.hinge_state = start_branch.copy()
         ta = time.perf_counter()
+        outcome = None
         try:
-            x, rel, steps = _run_one(model, kind, settings, best, tol)
-            total_steps += int(steps)
-            entry.update(outcome="converged", residual=float(rel))
-            done = (name, x)
+            # the alarm is armed only while the attempt computes (module doc, Time limit)
+            with numba.core.event.install_listener("numba:compile", best.compiling), _Alarm(best):
+                outcome = _run_one(model, kind, settings, best, tol)
         except _TimeUp:
-            last_reason = f"time limit of {time_limit:g} s spent during {name}"
-            entry.update(outcome=f"not converged: {last_reason}", residual=None)
+            if outcome is None:  # (the alarm may ring just after a converged attempt returned)
+                last_reason = f"time limit of {time_limit:g} s spent during {name}"
+                entry.update(outcome=f"not converged: {last_reason}", residual=None)
         except SolverDivergedError as exc:
             last_reason = f"{name} diverged: {exc}"
             entry.update(outcome=f"diverged: {exc}", residual=None)
         except BarhingeError as exc:
             last_reason = f"{name}: {exc}"
             entry.update(outcome=f"not converged: {exc}", residual=None)
+        if outcome is not None:
+            x, rel, steps = outcome
+            total_steps += int(steps)
+            entry.update(outcome="converged", residual=float(rel))
+            done = (name, x)
+        # an attempt stopped inside a solver may leave the model at an intermediate percent
+        model.set_percent(target)
         entry["time_s"] = time.perf_counter() - ta
         record.append(entry)
         if done is not None:
@@ -222,6 +406,10 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
         model.track(done[1])
         return build_result(model, done[1], history=hist, steps=total_steps, wall_time=wall,
                             converged=True, solver="auto", info=info, tol=tol)
+    free = free_hinges(model)
+    if free:
+        last_reason += (f"; the sheet has {free} interior edge(s) without a hinge spring (undriven "
+                        "hinges U, or border lines inside the sheet), each a free rotation")
     if best.x is None:
         x = model.x0.copy()
         fixed = model.fixed_dofs
