@@ -13,6 +13,14 @@ The full configuration writes to ``reports/`` (committed); ``--quick`` writes to
 ``build/reports-quick/`` unless ``--out`` says otherwise, so a quick run never
 overwrites the committed reports.
 
+Cross-checking a scene
+----------------------
+``studies.cross_check(scene_or_result, loads, ...)`` compares the linear
+bar-and-hinge response about a folded state with the facet shell's on the
+same geometry and returns a ``studies.CrossCheck`` (see
+:mod:`studies.crosscheck`); ``python -m studies check PATTERN --percent P
+--load CASE`` runs it from the command line.
+
 Adding a study
 --------------
 Write one module ``studies/<name>.py`` and add its dotted name to
@@ -103,3 +111,13 @@ it is stale: the code it depends on (``barhinge/``, ``fem_reference/``,
 ``studies/``, ``data/``, ``pyproject.toml``) changed between the commit in
 its provenance and HEAD.  It exits 1 when any report is dirty or stale.
 """
+
+
+def __getattr__(name):
+    """``cross_check`` and ``CrossCheck`` from :mod:`studies.crosscheck`, imported on first use
+    (so that ``import studies`` stays light)."""
+    if name in ("cross_check", "CrossCheck"):
+        from studies import crosscheck
+
+        return getattr(crosscheck, name)
+    raise AttributeError(f"module 'studies' has no attribute {name!r}")

@@ -1,0 +1,891 @@
+r"""Cross-check a folded bar-and-hinge state against the facet shell: ``studies.cross_check``.
+
+"How wrong is my bar-and-hinge stiffness here?"  :func:`cross_check` takes a
+folded state (a `barhinge.Result`, or a `barhinge.Scene` that it folds first)
+whose stiffness is a `barhinge.PhysicalStiffness` (E, nu, t, L*), and compares
+the *linear* response about that state with the continuum's: the flat-facet
+shell of `fem_reference.shell.FacetShell` (CST membrane + Morley plate per
+facet) on the same folded geometry.
+
+What is compared
+----------------
+* **Geometry.**  Every triangle of the bar-and-hinge mesh is split into
+  ``s^2`` congruent sub-triangles (``s`` in ``levels``, e.g. 1, 2, 4), placed
+  by the affine map of the triangle's corners at their folded positions.
+  The refined mesh therefore conforms to every crease and lies exactly on
+  the folded facets, whatever their shape (a piecewise-affine image of the
+  pattern's triangulation, face by face).  Level 1 is the bar-and-hinge mesh
+  itself.
+* **Creases.**  Fold creases (M, V) are hinged in the shell with the
+  bar-and-hinge model's own fold-hinge stiffness per unit length,
+  ``k_shell = k_fold / L`` (moment per length per radian; for
+  `PhysicalStiffness` ``k_fold = L D / L*`` so ``k_shell = D / L*``).
+  Facet edges (F, J) are welded (the sheet is continuous across them);
+  other interior edges (U) carry no hinge in the bar-and-hinge model and
+  are free hinges (``k = 0``) in the shell.
+* **Supports.**  The scene's supported components, plus the minimal
+  statically determinate supports `barhinge` adds when those leave rigid
+  motions (then the loads must be balanced).  On the refined mesh a node
+  is held in a component when every corner of the coarse edge or triangle
+  it lies on is held in it: a supported boundary line stays a line.
+  Translations only: a bar-and-hinge node has no rotation.
+* **Loads.**  A nodal force of the bar-and-hinge model is a resultant.  In the
+  shell it is spread with the coarse hat function of its node: along the
+  node's crease edges for a node on a fold crease (a crease end on the
+  boundary included), along the boundary for another boundary node, and
+  over the node's triangles otherwise
+  (weights :math:`S_{ij} = \phi_i(x_j) w_j / \sum_j \phi_i(x_j) w_j`, ``w_j`` the
+  lumped length or area of fine node ``j``; the resultant is kept exactly,
+  ``S = I`` at level 1).  A point force would make the continuum answer
+  diverge under refinement (in-plane, logarithmically); the spread load
+  converges.  The shell's displacement of a coarse node is the same
+  weighted mean :math:`\bar u_i = \sum_j S_{ij} u_j`, so the compliance
+  ``f . u_bar`` is work-conjugate to the load in both models.
+* **Linear analysis.**  The bar-and-hinge stiffness is the Hessian of the
+  total potential at the folded equilibrium (``model.hessian``, with the
+  initial-stress terms of any fold-hinge moments and bar forces the state
+  carries); the shell is stress-free on the folded geometry.  The
+  bar-and-hinge Hessian with those initial stresses removed (bars at rest at
+  their current length, hinges at rest at their current angle) is also
+  solved, so that a gap can be told from prestress.
+
+Outputs per load case (:class:`LoadCaseCheck`): compliances, the stiffness
+ratio ``k_bh / k_shell = c_shell / c_bh`` against the shell's Richardson
+extrapolation (observed order from three geometrically refined levels,
+Richardson 1911; Roache 1998, *Verification and Validation in Computational
+Science and Engineering*, eq. for the observed order ``p = ln((c1 - c2) /
+(c2 - c3)) / ln r``), the shell's own discretisation error, relative
+differences of displacements, reactions, membrane strain (per coarse
+triangle, area-weighted L2) and crease rotations.
+
+Not covered (linear cross-check): large rotations or any geometric
+nonlinearity of the response (the linearisation holds for loads that
+change the fold angles by much less than a radian); snap-through,
+bistability and contact (self-intersection of the folded sheet is not
+detected); the shell has no initial-stress stiffness, so a prestressed
+folded state is compared with a stress-free continuum (the stress-free
+bar-and-hinge ratio isolates that part); crease width, crease plasticity
+and rest-angle relaxation; distributed loads other than the spread nodal
+forces; rotation supports (a clamp is a double row of held nodes, as in
+the bar-and-hinge model); only `PhysicalStiffness` (E, nu, t) defines a
+continuum to compare with.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["CrossCheck", "LOAD_CASES", "LoadCaseCheck", "RefinedMesh", "cross_check", "natural_load_case",
+           "refine", "richardson"]
+
+
+# ------------------------------------------------------------------ refinement
+@dataclass(frozen=True)
+class RefinedMesh:
+    """A triangulation with every triangle split into ``s^2`` sub-triangles.
+
+    Attributes
+    ----------
+    vertices : ndarray, shape (nf, 3)
+        Fine node positions; the first ``n`` are the coarse nodes.
+    triangles : ndarray of int, shape (mf, 3)
+        Fine triangles, oriented as their parent.
+    parent : ndarray of int, shape (mf,)
+        Coarse triangle of every fine triangle.
+    prolongation : scipy.sparse.csr_matrix, shape (nf, n)
+        Coarse hat functions at the fine nodes (barycentric weights):
+        ``vertices = prolongation @ coarse_vertices``.
+    edge_chains : dict
+        ``(a, b) -> ndarray`` of the fine nodes along coarse edge ``a < b``,
+        from ``a`` to ``b`` (``s + 1`` nodes).
+    """
+
+    vertices: np.ndarray
+    triangles: np.ndarray
+    parent: np.ndarray
+    prolongation: sp.csr_matrix
+    edge_chains: dict
+
+    def chain_edges(self, pairs) -> np.ndarray:
+        """Fine edges (k s, 2) along the coarse edges ``pairs`` (k, 2)."""
+        out = []
+        for a, b in np.asarray(pairs, dtype=np.int64).reshape(-1, 2):
+            c = self.edge_chains[(min(a, b), max(a, b))]
+            out.append(np.stack([c[:-1], c[1:]], axis=1))
+        return np.concatenate(out) if out else np.zeros((0, 2), np.int64)
+
+
+def refine(vertices, triangles, s: int) -> RefinedMesh:
+    """Split every triangle into ``s^2`` congruent ones (affine image of a uniform lattice).
+
+    Parameters
+    ----------
+    vertices : ndarray, shape (n, 3)
+    triangles : ndarray of int, shape (m, 3)
+    s : int
+        Subdivisions per edge, >= 1.
+
+    Returns
+    -------
+    RefinedMesh
+    """
+    from barhinge.errors import SceneError
+
+    if int(s) != s or s < 1:
+        raise SceneError(f"cross_check: refinement level {s!r} must be an integer >= 1")
+    s = int(s)
+    X = np.asarray(vertices, dtype=float)
+    T = np.asarray(triangles, dtype=np.int64)
+    n, m = X.shape[0], T.shape[0]
+    lo = np.minimum(T, np.roll(T, -1, axis=1))
+    hi = np.maximum(T, np.roll(T, -1, axis=1))
+    keys, edge_of = np.unique((lo * n + hi).ravel(), return_inverse=True)
+    edge_of = edge_of.reshape(m, 3)
+    ea, eb = keys // n, keys % n
+    ne = keys.size
+    # node ids: coarse nodes, then s - 1 per edge (from a to b), then interior ones per triangle
+    edge_base = n
+    n_int = (s - 1) * (s - 2) // 2
+    int_base = n + ne * (s - 1)
+    nf = int_base + m * n_int
+    rows, cols, vals = [np.arange(n)], [np.arange(n)], [np.ones(n)]
+    for k in range(1, s):
+        ids = edge_base + np.arange(ne) * (s - 1) + (k - 1)
+        rows += [ids, ids]
+        cols += [ea, eb]
+        vals += [np.full(ne, 1 - k / s), np.full(ne, k / s)]
+    # lattice point (i, j) of a triangle: barycentric ((s - i - j)/s, i/s, j/s)
+    node = {}
+    interior = 0
+    for i in range(s + 1):
+        for j in range(s + 1 - i):
+            l = (s - i - j, i, j)
+            if max(l) == s:
+                node[i, j] = T[:, l.index(s)]
+                continue
+            on = [k for k in range(3) if l[k] == 0]
+            if on:
+                # edge of local corners (c, c+1) opposite the zero weight
+                z = on[0]
+                c0, c1 = (z + 1) % 3, (z + 2) % 3
+                e = edge_of[:, c0]  # local edge c0 runs T[c0] -> T[c0 + 1] = T[c1]
+                steps_from_c0 = l[c1]
+                forward = T[:, c0] == ea[e]
+                k = np.where(forward, steps_from_c0, s - steps_from_c0)
+                node[i, j] = edge_base + e * (s - 1) + (k - 1)
+            else:
+                ids = int_base + np.arange(m) * n_int + interior
+                interior += 1
+                node[i, j] = ids
+                for c in range(3):
+                    rows.append(ids)
+                    cols.append(T[:, c])
+                    vals.append(np.full(m, l[c] / s))
+    tris = []
+    for i in range(s):
+        for j in range(s - i):
+            tris.append(np.stack([node[i, j], node[i + 1, j], node[i, j + 1]], axis=1))
+            if i + j < s - 1:
+                tris.append(np.stack([node[i + 1, j], node[i + 1, j + 1], node[i, j + 1]], axis=1))
+    # fine triangles grouped by parent
+    Tf = np.stack(tris, axis=1).reshape(-1, 3)
+    parent = np.repeat(np.arange(m), s * s)
+    P = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nf, n))
+    chains = {}
+    inner = edge_base + np.arange(ne)[:, None] * (s - 1) + np.arange(s - 1)[None, :]
+    for e in range(ne):
+        chains[(int(ea[e]), int(eb[e]))] = np.concatenate([[ea[e]], inner[e], [eb[e]]]).astype(np.int64)
+    return RefinedMesh(P @ X, Tf, parent, P, chains)
+
+
+def richardson(h, c):
+    """Observed order and extrapolated value from three geometrically refined levels.
+
+    Parameters
+    ----------
+    h : sequence of float, shape (3,)
+        Mesh sizes, coarse to fine, with a constant ratio ``r = h1/h2 = h2/h3``.
+    c : sequence of float, shape (3,)
+        The quantity on each.
+
+    Returns
+    -------
+    order : float
+        ``p = ln((c1 - c2) / (c2 - c3)) / ln r``; NaN when the differences
+        change sign or do not shrink (not in the asymptotic range).
+    extrapolated : float
+        ``c3 + (c3 - c2) / (r^p - 1)``; ``c3`` when the order is NaN.
+    error : float
+        Relative error estimate of the finest value, ``|c3 - c_inf| / |c_inf|``;
+        without an order, ``|c3 - c2| / |c3|`` (no better bound is known).
+    """
+    h = np.asarray(h, dtype=float)
+    c = np.asarray(c, dtype=float)
+    r = h[0] / h[1]
+    d1, d2 = c[0] - c[1], c[1] - c[2]
+    if d2 == 0.0:
+        return math.inf, float(c[2]), 0.0
+    q = d1 / d2
+    if q <= 1.0:
+        return math.nan, float(c[2]), float(abs(d2) / abs(c[2]))
+    p = math.log(q) / math.log(r)
+    ext = c[2] + (c[2] - c[1]) / (r**p - 1.0)
+    return p, float(ext), float(abs(c[2] - ext) / abs(ext))
+
+
+# -------------------------------------------------------------------- results
+@dataclass
+class LoadCaseCheck:
+    """Bar-and-hinge against the shell for one load case (all differences relative).
+
+    Attributes
+    ----------
+    name : str
+    compliance_bh : float
+        ``f . u`` of the bar-and-hinge model (work; force x length).
+    compliance_bh_stress_free : float
+        The same with the initial-stress terms removed from the Hessian.
+    compliance_shell : list of float
+        ``f . u_bar`` of the shell at each refinement level.
+    compliance_shell_extrapolated : float
+        Richardson extrapolation of the last three levels.
+    observed_order : float
+        Observed order of the shell's compliance (NaN outside the asymptotic range).
+    shell_error : float
+        Relative discretisation error estimate of the finest shell.
+    stiffness_ratio : float
+        ``k_bh / k_shell = c_shell_extrapolated / c_bh`` (1: the same stiffness).
+    stiffness_ratio_stress_free : float
+        The same for the stress-free bar-and-hinge Hessian.
+    displacement_difference : float
+        ``||u_bh - u_bar_shell|| / ||u_bar_shell||`` over the coarse nodes (finest shell).
+    reaction_difference : float
+        ``||R_bh - R_shell|| / ||f||`` over the supported components.
+    strain_difference : float
+        Area-weighted L2 difference of the membrane strain per coarse triangle
+        (the shell's averaged over the triangle), over the shell's L2 norm.
+    crease_rotation_difference : float
+        ``||dtheta_bh - dtheta_shell|| / ||dtheta_shell||`` over the fold
+        creases (length-weighted), NaN without creases.
+    displacement_bh, displacement_shell : ndarray, shape (n, 3)
+        The two displacement fields at the coarse nodes (pattern length units).
+    crease_rotation_bh, crease_rotation_shell : ndarray, shape (k,)
+        Linearised fold-angle change of every crease (rad, FOLD sign).
+    """
+
+    name: str
+    compliance_bh: float
+    compliance_bh_stress_free: float
+    compliance_shell: list
+    compliance_shell_extrapolated: float
+    observed_order: float
+    shell_error: float
+    stiffness_ratio: float
+    stiffness_ratio_stress_free: float
+    displacement_difference: float
+    reaction_difference: float
+    strain_difference: float
+    crease_rotation_difference: float
+    displacement_bh: np.ndarray = field(repr=False)
+    displacement_shell: np.ndarray = field(repr=False)
+    crease_rotation_bh: np.ndarray = field(repr=False)
+    crease_rotation_shell: np.ndarray = field(repr=False)
+
+    def numbers(self) -> dict:
+        """The scalar figures as a JSON-ready dict."""
+        keys = ("compliance_bh", "compliance_bh_stress_free", "compliance_shell_extrapolated",
+                "observed_order", "shell_error", "stiffness_ratio", "stiffness_ratio_stress_free",
+                "displacement_difference", "reaction_difference", "strain_difference",
+                "crease_rotation_difference")
+        out = {"name": self.name, "compliance_shell": [float(c) for c in self.compliance_shell]}
+        out.update({k: float(getattr(self, k)) for k in keys})
+        return out
+
+
+@dataclass
+class CrossCheck:
+    """What :func:`cross_check` returns.
+
+    Attributes
+    ----------
+    cases : dict of str to LoadCaseCheck
+    levels : list of int
+        Subdivisions per coarse edge of each shell mesh.
+    shell_facets : list of int
+        Facets of each shell mesh.
+    shell_dofs : list of int
+    n_nodes, n_facets : int
+        Of the bar-and-hinge mesh.
+    positions : ndarray, shape (n, 3)
+        The folded state both models are linearised about.
+    crease_stiffness : ndarray, shape (k,)
+        Shell hinge stiffness of every fold crease (moment / length / rad).
+    wall_time : float
+        Seconds for the whole check (fold excluded).
+    fold_result : barhinge.Result or None
+        The fold cross_check ran itself (None when given a Result or a scene
+        already at equilibrium).
+    """
+
+    cases: dict
+    levels: list
+    shell_facets: list
+    shell_dofs: list
+    n_nodes: int
+    n_facets: int
+    positions: np.ndarray = field(repr=False)
+    crease_stiffness: np.ndarray = field(repr=False)
+    wall_time: float = 0.0
+    fold_result: object = field(default=None, repr=False)
+
+    @property
+    def gap(self) -> float:
+        """Largest ``|stiffness_ratio - 1|`` over the load cases."""
+        return max(abs(c.stiffness_ratio - 1.0) for c in self.cases.values())
+
+    @property
+    def shell_error(self) -> float:
+        """Largest discretisation error estimate of the finest shell over the load cases."""
+        return max(c.shell_error for c in self.cases.values())
+
+    @property
+    def verdict(self) -> str:
+        """One line: how close the bar-and-hinge stiffness is, and how converged the shell."""
+        worst = max(self.cases.values(), key=lambda c: abs(c.stiffness_ratio - 1.0))
+        side = "stiffer" if worst.stiffness_ratio > 1 else "softer"
+        return (f"the bar-and-hinge response is within {100 * self.gap:.3g} % of the continuum "
+                f"(worst: {worst.name!r}, {side}, k_bh/k_shell = {worst.stiffness_ratio:.4g}); "
+                f"the continuum itself is converged to {100 * self.shell_error:.2g} %")
+
+    def summary(self) -> str:
+        """A table of every load case and the verdict."""
+        lines = [f"cross-check: {self.n_nodes} nodes, {self.n_facets} facets; shell levels "
+                 f"{self.levels} ({', '.join(map(str, self.shell_facets))} facets), {self.wall_time:.1f} s",
+                 f"{'case':<18s} {'k_bh/k_sh':>10s} {'stress-free':>11s} {'shell err':>10s} {'order':>6s} "
+                 f"{'du':>8s} {'dR':>8s} {'deps':>8s} {'dtheta':>8s}"]
+        for c in self.cases.values():
+            lines.append(f"{c.name:<18s} {c.stiffness_ratio:>10.4g} {c.stiffness_ratio_stress_free:>11.4g} "
+                         f"{c.shell_error:>10.2g} {c.observed_order:>6.2f} {c.displacement_difference:>8.3g} "
+                         f"{c.reaction_difference:>8.3g} {c.strain_difference:>8.3g} "
+                         f"{c.crease_rotation_difference:>8.3g}")
+        lines.append(self.verdict)
+        return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ helpers
+def _state(state, scene, fold_options):
+    """(scene, positions, fold result or None) from a Scene or a Result."""
+    import barhinge as bh
+    from barhinge.errors import SceneError
+
+    if isinstance(state, bh.Result):
+        if scene is None:
+            raise SceneError("cross_check: a Result does not carry its stiffness; pass scene= (the "
+                             "Scene it was folded from)")
+        if scene.mesh.n_vertices != state.positions.shape[0]:
+            raise SceneError(f"cross_check: the Result has {state.positions.shape[0]} nodes but the "
+                             f"scene {scene.mesh.n_vertices}; pass the scene it was folded from")
+        if not state.converged:
+            raise SceneError(f"cross_check: the Result is {state.status!r}; the linearisation needs a "
+                             "converged equilibrium (fold again with a tighter budget)")
+        return scene, np.asarray(state.positions, dtype=float), None
+    if not isinstance(state, bh.Scene):
+        raise SceneError(f"cross_check: pass a barhinge Scene or Result, got {type(state).__name__}")
+    if scene is not None and scene is not state:
+        raise SceneError("cross_check: scene= is only for a Result; the state is already a Scene")
+    model = bh.Model(state)
+    g = model.gradient(model.x0)
+    scale = max(float(np.abs(model.hinge_k).max(initial=0.0)) / max(model.radius, 1e-300),
+                float(np.abs(model.loads).max(initial=0.0)), 1e-300)
+    if float(np.abs(np.where(model.fixed_dofs, 0.0, g)).max()) <= 1e-10 * scale:
+        return state, model.to_pattern_units(model.x0), None  # already at equilibrium
+    result = bh.fold(state, **fold_options)
+    if not result.converged:
+        raise SceneError(f"cross_check: folding the scene ended {result.status!r} "
+                         f"({result.certificate.reason if result.certificate else ''}); pass a "
+                         "converged Result instead, or fold_options with a larger budget")
+    return state, np.asarray(result.positions, dtype=float), result
+
+
+def _load_cases(loads, scene, n):
+    from barhinge.errors import SceneError
+
+    if loads is None:
+        f = scene.load_array()
+        if not np.any(f):
+            raise SceneError("cross_check: the scene has no loads; pass loads= (an (n, 3) array or a "
+                             "dict name -> (n, 3) array of nodal forces)")
+        loads = {"scene loads": f}
+    elif not isinstance(loads, dict):
+        loads = {"load": loads}
+    out = {}
+    for name, f in loads.items():
+        f = np.asarray(f, dtype=float)
+        if f.shape != (n, 3) or not np.all(np.isfinite(f)):
+            raise SceneError(f"cross_check: load case {name!r} must be finite with shape ({n}, 3), "
+                             f"got {f.shape}")
+        if not np.any(f):
+            raise SceneError(f"cross_check: load case {name!r} is zero")
+        out[str(name)] = f
+    return out
+
+
+def _spread_weights(n, ref: RefinedMesh, boundary_pairs, crease_pairs):
+    """Load-spreading matrix S (n, nf), rows summing to one (module doc).
+
+    A coarse node on a fold crease spreads along its crease edges, else a
+    node on the boundary along its boundary edges, else over its triangles.
+    """
+    P = ref.prolongation
+    Xf, Tf = ref.vertices, ref.triangles
+    nf = Xf.shape[0]
+    area = 0.5 * np.linalg.norm(np.cross(Xf[Tf[:, 1]] - Xf[Tf[:, 0]], Xf[Tf[:, 2]] - Xf[Tf[:, 0]]), axis=1)
+    weights = [np.bincount(Tf.ravel(), weights=np.repeat(area / 3.0, 3), minlength=nf)]
+    category = np.zeros(n, dtype=np.int64)
+    for c, pairs in ((1, boundary_pairs), (2, crease_pairs)):  # crease last: it wins
+        fe = ref.chain_edges(pairs)
+        w = np.zeros(nf)
+        if fe.size:
+            L = np.linalg.norm(Xf[fe[:, 1]] - Xf[fe[:, 0]], axis=1)
+            w = np.bincount(fe.ravel(), weights=np.repeat(L / 2.0, 2), minlength=nf)
+            category[np.asarray(pairs, dtype=np.int64).ravel()] = c
+        weights.append(w)
+    S = sp.csr_matrix((n, nf))
+    for c, w in enumerate(weights):
+        pick = sp.diags((category == c).astype(float))
+        S = S + pick @ (sp.diags(w) @ P).T
+    S = S.tocsr()
+    rs = np.asarray(S.sum(axis=1)).ravel()
+    return sp.diags(1.0 / rs) @ S
+
+
+def _boundary_pairs(T, n):
+    lo = np.minimum(T, np.roll(T, -1, axis=1)).ravel()
+    hi = np.maximum(T, np.roll(T, -1, axis=1)).ravel()
+    keys, count = np.unique(lo * n + hi, return_counts=True)
+    b = keys[count == 1]
+    return np.stack([b // n, b % n], axis=1)
+
+
+def _strain_in_frames(strain, frames_from, frames_to):
+    """Membrane strains (m, 3) (e11, e22, g12) in frames_from -> frames_to (same facet planes)."""
+    E = np.zeros((strain.shape[0], 2, 2))
+    E[:, 0, 0], E[:, 1, 1] = strain[:, 0], strain[:, 1]
+    E[:, 0, 1] = E[:, 1, 0] = 0.5 * strain[:, 2]
+    R = np.einsum("mik,mjk->mij", frames_to[:, :2], frames_from[:, :2])  # (m, 2, 2): to <- from
+    Et = R @ E @ np.transpose(R, (0, 2, 1))
+    return np.stack([Et[:, 0, 0], Et[:, 1, 1], 2.0 * Et[:, 0, 1]], axis=1)
+
+
+def _crease_jumps(shell, rotations, fine_crease, s):
+    """Mean hinge rotation jump ``phi_0 - phi_1`` (rad) along each coarse crease.
+
+    ``fine_crease`` (k s, 2) lists the ``s`` fine edges of every coarse crease
+    in order.  Side 0 (the facet running ``a -> b``, on the left of the edge
+    about its axis) rises toward the facet normal for ``phi_0 > 0`` and side 1
+    for ``phi_1 < 0``, so the jump is the linearised change of the fold angle
+    with the FOLD sign (valley positive).
+    """
+    if fine_crease.size == 0:
+        return np.zeros(0)
+    n = shell.n_nodes
+    keys = shell.edges[:, 0] * n + shell.edges[:, 1]
+    lo, hi = np.minimum(fine_crease[:, 0], fine_crease[:, 1]), np.maximum(fine_crease[:, 0], fine_crease[:, 1])
+    e = np.searchsorted(keys, lo * n + hi)
+    row_of_edge = np.full(shell.edges.shape[0], -1)
+    row_of_edge[shell.rotation_edge[shell.hinge_pairs[:, 0]]] = np.arange(shell.hinge_pairs.shape[0])
+    pairs = shell.hinge_pairs[row_of_edge[e]]
+    jump = rotations[pairs[:, 0]] - rotations[pairs[:, 1]]
+    return jump.reshape(-1, s).mean(axis=1)
+
+
+def _solve_shell(shell, loads, fixed, what):
+    """Solve the shell for several load cases with one factorisation.
+
+    The same condensed solve as ``FacetShell.solve`` (held translations at
+    zero), but the unknowns are first put in reverse Cuthill-McKee order:
+    the minimum-degree ordering SuperLU applies next depends on the
+    initial numbering through its tie-breaking, and on the shell's
+    numbering (hinge rotations appended last) it factored a 60,000-unknown
+    folded Miura sheet 25 times slower (33 s against 1.3 s of CPU time).
+
+    Parameters
+    ----------
+    shell : fem_reference.shell.FacetShell
+    loads : dict of str to ndarray, shape (n, 3)
+        Nodal forces of each case.
+    fixed : ndarray of bool, shape (n, 3)
+        Held translation components.
+    what : str
+        Name in error messages.
+
+    Returns
+    -------
+    dict of str to fem_reference.shell.ShellResult
+
+    Raises
+    ------
+    fem_reference.errors.SingularSystemError
+        The supports leave a mechanism (residual check, as ``FacetShell.solve``).
+    """
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    from fem_reference.errors import SingularSystemError
+    from fem_reference.solve import RESIDUAL_TOL, factor_symmetric
+
+    n = shell.n_nodes
+    K = shell.stiffness().tocsr()
+    free = np.ones(shell.n_dofs, dtype=bool)
+    free[: 3 * n] = ~np.asarray(fixed, dtype=bool).ravel()
+    I = np.flatnonzero(free)
+    Kff = K[I][:, I]
+    p = reverse_cuthill_mckee(Kff, symmetric_mode=True)
+    Kp = Kff[p][:, p].tocsc()
+    lu = factor_symmetric(Kp, what=what)
+    F = np.zeros((shell.n_dofs, len(loads)))
+    for c, f in enumerate(loads.values()):
+        F[: 3 * n, c] = np.asarray(f, dtype=float).ravel()
+    rhs = F[I][p]
+    up = lu.solve(rhs)
+    up += lu.solve(rhs - Kp @ up)  # one step of iterative refinement
+    res = np.linalg.norm(rhs - Kp @ up, axis=0)
+    scale = np.maximum(np.linalg.norm(rhs, axis=0), 1e-300)
+    if not np.all(np.isfinite(up)) or np.any(res > RESIDUAL_TOL * scale):
+        raise SingularSystemError(
+            f"{what}: the solve left a relative residual {float(np.max(res / scale)):.1e}; the shell is a "
+            "mechanism under these supports (e.g. a free hinge with one side unsupported): add supports")
+    out = {}
+    for c, name in enumerate(loads):
+        u = np.zeros(shell.n_dofs)
+        u[I[p]] = up[:, c]
+        out[name] = shell.result(u, F[:, c])
+    return out
+
+
+def _rel(a, b, w=None):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    w = np.ones(a.shape[0]) if w is None else np.asarray(w, float)
+    wd = np.sqrt(np.sum(w * np.sum(((a - b) ** 2).reshape(a.shape[0], -1), axis=1)))
+    wn = np.sqrt(np.sum(w * np.sum((b**2).reshape(b.shape[0], -1), axis=1)))
+    return float(wd / wn) if wn > 0 else (0.0 if wd == 0 else math.inf)
+
+
+# ---------------------------------------------------------------- the check
+def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4),
+                fold_options=None) -> CrossCheck:
+    """Compare the linear bar-and-hinge response about a folded state with the facet shell's.
+
+    Parameters
+    ----------
+    state : barhinge.Scene or barhinge.Result
+        A scene (folded first with ``barhinge.fold(scene, **fold_options)``,
+        unless it is already at equilibrium at its rest positions) or a
+        converged Result (then pass ``scene=``).  Its stiffness must be a
+        `barhinge.PhysicalStiffness` (E, nu, t; pattern length units).
+    loads : ndarray (n, 3), or dict of str to ndarray (n, 3), optional
+        Nodal forces of each load case (the preset's force unit), applied
+        as small increments about the folded state.  Default: the scene's
+        own loads as one case.
+    scene : barhinge.Scene, optional
+        The scene a Result was folded from.
+    supports : optional
+        Supports of the linear analysis, in any form `barhinge.Scene`
+        accepts (nodes, ``(node, component)`` pairs, an (n, 3) mask);
+        default the scene's.  Minimal supports are added where they leave
+        rigid motions (then every load case must be balanced).
+    levels : sequence of int
+        Subdivisions per edge of each shell mesh, increasing by a constant
+        ratio (e.g. (1, 2, 4)); the last three give the Richardson estimate.
+        Two levels give only the difference of the last two as the error.
+    fold_options : dict, optional
+        Keyword arguments of `barhinge.fold` when ``state`` is a Scene.
+
+    Returns
+    -------
+    CrossCheck
+        ``.verdict`` is the one-line answer; ``.cases[name]`` the figures of
+        each load case (:class:`LoadCaseCheck`).
+
+    Raises
+    ------
+    barhinge.SceneError
+        Not a PhysicalStiffness, a Result without its scene, bad loads or
+        levels, unbalanced loads on a sheet the supports leave free, a fold
+        that did not converge.
+    barhinge.SolverDidNotConvergeError
+        The bar-and-hinge tangent stiffness is singular or indefinite at the
+        state (a mechanism, or an unstable equilibrium).
+    fem_reference.errors.SingularSystemError
+        The shell is a mechanism under the supports (e.g. a free crease
+        hinge with one side unsupported).
+    """
+    import barhinge as bh
+    from barhinge.errors import SceneError, SolverDidNotConvergeError
+    from barhinge.model import FACET_ASSIGNMENTS, FOLD_ASSIGNMENTS
+    from barhinge.solvers.linear import factor_spd
+    from barhinge.solvers.rigid import check_balanced, components_of, minimal_supports
+    from fem_reference.shell import FacetShell, ShellMaterial
+
+    t_start = time.perf_counter()
+    levels = [int(s) for s in levels]
+    if len(levels) < 2 or any(s < 1 for s in levels) or any(b <= a for a, b in zip(levels, levels[1:])):
+        raise SceneError(f"cross_check: levels {levels} must be at least two increasing integers >= 1")
+    ratios = {b / a for a, b in zip(levels, levels[1:])}
+    if len(levels) >= 3 and max(ratios) - min(ratios) > 1e-12:
+        raise SceneError(f"cross_check: levels {levels} must grow by a constant ratio (e.g. 1, 2, 4) "
+                         "for the Richardson estimate")
+    scene, X, fold_result = _state(state, scene, dict(fold_options or {}))
+    stiff = scene.stiffness
+    if not isinstance(stiff, bh.PhysicalStiffness):
+        raise SceneError(f"cross_check: the scene's stiffness is {type(stiff).__name__}; the continuum "
+                         "needs a material: use barhinge.PhysicalStiffness(E, nu, t, crease_length_scale)")
+    if supports is not None:
+        scene = dataclasses.replace(scene, supports=supports, displacements=None)
+    mesh = scene.mesh
+    n = mesh.n_vertices
+    cases = _load_cases(loads, scene, n)
+    T = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+
+    # ---- bar-and-hinge: Hessian at the folded state (model units = pattern units for this preset)
+    model = bh.Model(scene)
+    x = model.from_pattern_units(X)
+    model.track(x)
+    K = sp.csr_matrix(model.hessian(x))
+    saved = (model.bar_rest.copy(), model.hinge_target.copy())
+    model.bar_rest[:] = np.linalg.norm(x[model.bars[:, 1]] - x[model.bars[:, 0]], axis=1)
+    model.hinge_target[:] = model.fold_angles(x)
+    K0 = sp.csr_matrix(model.hessian(x))  # initial stresses removed
+    model.bar_rest[:], model.hinge_target[:] = saved
+    user = np.asarray(model.fixed_dofs, bool).reshape(n, 3)
+    comps = components_of(n, model.bars) if len(model.bars) else None
+    auto = minimal_supports(x, user, comps)
+    held = user | auto
+    free = np.flatnonzero(~held.ravel())
+    if auto.any():
+        for name, f in cases.items():
+            try:
+                check_balanced(x, f, float(np.abs(f).max()), fixed=user, components=comps)
+            except SceneError as exc:
+                raise SceneError(f"cross_check: load case {name!r}: {exc}") from None
+    factors = {}
+    for key, mat in (("folded", K), ("stress_free", K0)):
+        lu, n_neg = factor_spd(mat[free][:, free])
+        if lu is None or n_neg:
+            raise SolverDidNotConvergeError(
+                f"cross_check: the bar-and-hinge tangent stiffness ({key.replace('_', '-')}) at the folded "
+                f"state is singular or indefinite ({n_neg} non-positive pivots) under the supports: a "
+                "mechanism or an unstable equilibrium; add supports or check the fold")
+        factors[key] = lu
+
+    # ---- creases and hinges
+    edges = mesh.edges
+    ef = mesh.edge_faces()
+    interior = (ef[:, 0] >= 0) & (ef[:, 1] >= 0)
+    fold_e = np.flatnonzero(interior & np.isin(mesh.assignments, list(FOLD_ASSIGNMENTS)))
+    free_e = np.flatnonzero(interior & ~np.isin(mesh.assignments, list(FOLD_ASSIGNMENTS | FACET_ASSIGNMENTS)))
+    k_of_edge = np.zeros(mesh.n_edges)
+    if "fold_hinges" in model.terms:
+        fold_rows = np.flatnonzero(model.hinge_is_fold)
+        k_of_edge[model.hinge_edges[fold_rows]] = model.hinge_k[fold_rows] / \
+            np.linalg.norm(model.x0[edges[model.hinge_edges[fold_rows], 1]]
+                           - model.x0[edges[model.hinge_edges[fold_rows], 0]], axis=1)
+    crease_k = k_of_edge[fold_e]
+    hinge_e = np.concatenate([fold_e, free_e])
+    hinge_k = np.concatenate([crease_k, np.zeros(free_e.size)])
+    fold_row_of_edge = np.full(mesh.n_edges, -1)
+    fold_row_of_edge[model.hinge_edges[model.hinge_is_fold]] = np.flatnonzero(model.hinge_is_fold)
+
+    material = ShellMaterial(E=stiff.E, nu=stiff.nu, t=stiff.t)
+    bpairs = _boundary_pairs(T, n)
+    crease_len = np.linalg.norm(X[edges[fold_e, 1]] - X[edges[fold_e, 0]], axis=1)
+
+    # ---- bar-and-hinge responses
+    bh_out = {}
+    for name, f in cases.items():
+        outs = {}
+        for key, lu in factors.items():
+            u = np.zeros(3 * n)
+            u[free] = lu.solve(f.ravel()[free])
+            outs[key] = u
+        u = outs["folded"].reshape(n, 3)
+        R = (K @ outs["folded"]).reshape(n, 3) - f
+        # linearised fold-angle change by central differences (exactly linear to O(eps^2))
+        eps = 1e-6 * max(model.radius, 1e-300) / max(float(np.abs(u).max()), 1e-300)
+        dth = (model.fold_angles(x + eps * u) - model.fold_angles(x - eps * u)) / (2 * eps)
+        rows = fold_row_of_edge[fold_e]
+        dtheta = np.where(rows >= 0, dth[np.maximum(rows, 0)], np.nan)
+        bh_out[name] = {"u": u, "c": float(f.ravel() @ outs["folded"]),
+                        "c0": float(f.ravel() @ outs["stress_free"]), "R": np.where(held, R, 0.0),
+                        "dtheta": dtheta}
+
+    # ---- shell at every level
+    shell_out = {name: [] for name in cases}
+    facets, dofs = [], []
+    coarse_frames = None
+    for s in levels:
+        ref = refine(X, T, s)
+        Xf, Tf, P = ref.vertices, ref.triangles, ref.prolongation
+        fine_hinges = ref.chain_edges(edges[hinge_e])
+        shell = FacetShell(Xf, Tf, material, crease_edges=fine_hinges if fine_hinges.size else None,
+                           crease_mode="hinged", crease_stiffness=np.repeat(hinge_k, s), isometry_tol=None)
+        if coarse_frames is None:
+            coarse_frames = shell.frames if s == 1 else FacetShell(X, T, material).frames
+            coarse_area = 0.5 * np.linalg.norm(np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]),
+                                               axis=1)
+            probe = FacetShell(X, T, material) if s != 1 else shell
+        facets.append(int(Tf.shape[0]))
+        dofs.append(int(shell.n_dofs))
+        # supports: a fine node is held where every coarse node of its hat support holds it
+        Pc = P.tocsr()
+        nz = Pc.copy()
+        nz.data[:] = 1.0
+        count = np.asarray(nz.sum(axis=1)).ravel()
+        fixed = np.stack([np.asarray(nz @ held[:, c].astype(float)).ravel() >= count - 0.5
+                          for c in range(3)], axis=1)
+        S = _spread_weights(n, ref, bpairs, edges[fold_e])
+        fine_crease = ref.chain_edges(edges[fold_e])
+        fine_loads = {name: np.asarray(S.T @ f) for name, f in cases.items()}
+        solved = _solve_shell(shell, fine_loads, fixed, f"facet shell, level {s} ({shell.n_facets} facets)")
+        for name, f in cases.items():
+            ff, res = fine_loads[name], solved[name]
+            ubar = np.asarray(S @ res.displacements)
+            Rc = np.asarray(P.T @ res.reactions)
+            # membrane strain averaged onto the coarse triangles, in the coarse frames
+            eps_f = _strain_in_frames(res.membrane_strain, shell.frames, coarse_frames[ref.parent])
+            af = shell.area
+            eps_c = np.stack([np.bincount(ref.parent, weights=af * eps_f[:, k], minlength=T.shape[0])
+                              for k in range(3)], axis=1) / np.bincount(ref.parent, weights=af)[:, None]
+            # hinge rotation jump along each coarse crease, length-weighted
+            jump = _crease_jumps(shell, res.rotations, fine_crease, s)
+            shell_out[name].append({"c": float(np.sum(ff * res.displacements)), "ubar": ubar, "R": Rc,
+                                    "eps": eps_c, "dtheta": jump})
+
+    # ---- compare
+    h = [1.0 / s for s in levels]
+    out = {}
+    for name, f in cases.items():
+        b, sh = bh_out[name], shell_out[name]
+        cs = [r["c"] for r in sh]
+        if len(levels) >= 3:
+            order, c_inf, err = richardson(h[-3:], cs[-3:])
+        else:
+            order, c_inf, err = math.nan, cs[-1], abs(cs[-1] - cs[-2]) / abs(cs[-1])
+        fine = sh[-1]
+        eps_bh = probe.result(probe.dof_vector(b["u"])).membrane_strain
+        eps_bh = _strain_in_frames(eps_bh, probe.frames, coarse_frames)
+        Rb = b["R"][held]
+        Rs = fine["R"][held]
+        fn = float(np.linalg.norm(f))
+        out[name] = LoadCaseCheck(
+            name=name,
+            compliance_bh=b["c"], compliance_bh_stress_free=b["c0"],
+            compliance_shell=cs, compliance_shell_extrapolated=c_inf,
+            observed_order=order, shell_error=err,
+            stiffness_ratio=c_inf / b["c"], stiffness_ratio_stress_free=c_inf / b["c0"],
+            displacement_difference=_rel(b["u"], fine["ubar"]),
+            reaction_difference=float(np.linalg.norm(Rb - Rs) / fn),
+            strain_difference=_rel(eps_bh, fine["eps"], coarse_area),
+            crease_rotation_difference=_rel(b["dtheta"], fine["dtheta"], crease_len) if fold_e.size else math.nan,
+            displacement_bh=b["u"], displacement_shell=fine["ubar"],
+            crease_rotation_bh=b["dtheta"], crease_rotation_shell=fine["dtheta"],
+        )
+    return CrossCheck(cases=out, levels=levels, shell_facets=facets, shell_dofs=dofs, n_nodes=n,
+                      n_facets=int(T.shape[0]), positions=X, crease_stiffness=crease_k,
+                      wall_time=time.perf_counter() - t_start, fold_result=fold_result)
+
+
+# --------------------------------------------------------- natural load cases
+#: Load cases :func:`natural_load_case` builds, with what each does.
+LOAD_CASES = {
+    "stretch-x": "pull the max-x side along +x, the min-x side held in x",
+    "stretch-y": "pull the max-y side along +y, the min-y side held in y",
+    "bend-x": "three-point bending along x: both x sides held in z, the nodes nearest mid-x pushed -z",
+    "bend-y": "three-point bending along y: both y sides held in z, the nodes nearest mid-y pushed -z",
+    "compress-z": "push the top (max-z) nodes along -z, the bottom (min-z) nodes held in z",
+    "twist-z": "twist the top nodes about the vertical axis (tangential forces), the bottom held in x, y, z",
+}
+
+
+def natural_load_case(mesh, positions, name: str, force: float = 1.0):
+    """Loads and supports of a standard load case on a folded sheet.
+
+    Sides are found on the flat pattern's coordinates (``x``, ``y``; a 3D
+    mesh uses its own) and the top and bottom on the folded ``z``, each
+    within ``1e-6`` of the sheet's size of its extreme.
+
+    Parameters
+    ----------
+    mesh : barhinge.CreasePattern
+        The triangulated mesh of the scene.
+    positions : ndarray, shape (n, 3)
+        The folded state.
+    name : str
+        One of :data:`LOAD_CASES`.
+    force : float
+        Total force of the case (for ``twist-z`` the total tangential force).
+
+    Returns
+    -------
+    loads : ndarray, shape (n, 3)
+    supports : list of (int, str)
+        ``(node, component)`` pairs; the rigid motions they leave are removed
+        by `cross_check`'s minimal supports.
+
+    Raises
+    ------
+    barhinge.SceneError
+        An unknown case, or a side that has no nodes or coincides with another.
+    """
+    from barhinge.errors import SceneError
+
+    if name not in LOAD_CASES:
+        raise SceneError(f"load case {name!r} unknown; use one of {', '.join(LOAD_CASES)}")
+    X = np.asarray(positions, dtype=float)
+    n = X.shape[0]
+    Q = mesh.vertices_3d
+    size = float(np.ptp(X, axis=0).max())
+    tol = 1e-6 * max(size, float(np.ptp(Q, axis=0).max()))
+
+    def side(values, high):
+        v = values.max() if high else values.min()
+        nodes = np.flatnonzero(np.abs(values - v) <= tol)
+        return nodes
+
+    f = np.zeros((n, 3))
+    axis = {"x": 0, "y": 1, "z": 2}[name[-1]]
+    comp = "xyz"[axis]
+    if name.startswith("stretch"):
+        lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
+        f[hi, axis] = force / hi.size
+        supports = [(int(i), comp) for i in lo]
+    elif name.startswith("bend"):
+        lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
+        mid_value = 0.5 * (Q[:, axis].min() + Q[:, axis].max())
+        d = np.abs(Q[:, axis] - mid_value)
+        mid = np.flatnonzero(d <= d.min() + tol)
+        f[mid, 2] = -force / mid.size
+        supports = [(int(i), "z") for i in np.concatenate([lo, hi])]
+    else:
+        lo, hi = side(X[:, 2], False), side(X[:, 2], True)
+        if name == "compress-z":
+            f[hi, 2] = -force / hi.size
+            supports = [(int(i), "z") for i in lo]
+        else:
+            c = X[hi, :2].mean(axis=0)
+            r = X[hi, :2] - c
+            tang = np.stack([-r[:, 1], r[:, 0]], axis=1)
+            norm = np.linalg.norm(tang, axis=1)
+            if np.any(norm <= tol):
+                raise SceneError("twist-z: a top node lies on the twist axis; the case needs a ring of nodes")
+            f[hi, :2] = force / hi.size * tang / norm[:, None]
+            supports = [(int(i), k) for i in lo for k in "xyz"]
+    if lo.size == 0 or hi.size == 0 or np.intersect1d(lo, hi).size:
+        raise SceneError(f"load case {name!r}: the two sides of the sheet along {comp} are not distinct "
+                         "node sets; pick another case")
+    return f, supports
