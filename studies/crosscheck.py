@@ -277,6 +277,10 @@ class LoadCaseCheck:
         The two displacement fields at the coarse nodes (pattern length units).
     crease_rotation_bh, crease_rotation_shell : ndarray, shape (k,)
         Linearised fold-angle change of every crease (rad, FOLD sign).
+    reaction_bh, reaction_shell : ndarray, shape (n, 3)
+        Support reactions at the coarse nodes (the shell's fine reactions
+        gathered with the coarse hat functions, which keeps their resultant
+        and moment); zero off the supports.
     """
 
     name: str
@@ -296,6 +300,8 @@ class LoadCaseCheck:
     displacement_shell: np.ndarray = field(repr=False)
     crease_rotation_bh: np.ndarray = field(repr=False)
     crease_rotation_shell: np.ndarray = field(repr=False)
+    reaction_bh: np.ndarray = field(repr=False)
+    reaction_shell: np.ndarray = field(repr=False)
 
     def numbers(self) -> dict:
         """The scalar figures as a JSON-ready dict."""
@@ -794,6 +800,7 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
             crease_rotation_difference=_rel(b["dtheta"], fine["dtheta"], crease_len) if fold_e.size else math.nan,
             displacement_bh=b["u"], displacement_shell=fine["ubar"],
             crease_rotation_bh=b["dtheta"], crease_rotation_shell=fine["dtheta"],
+            reaction_bh=b["R"], reaction_shell=np.where(held, fine["R"], 0.0),
         )
     return CrossCheck(cases=out, levels=levels, shell_facets=facets, shell_dofs=dofs, n_nodes=n,
                       n_facets=int(T.shape[0]), positions=X, crease_stiffness=crease_k,

@@ -1,0 +1,259 @@
+"""studies.cross_check: the bar-and-hinge linear response against the facet shell.
+
+References: a hinged plate strip in cylindrical bending (closed form, beam
+theory with a rotational spring, exact for a Kirchhoff plate with nu = 0),
+FacetShell.solve itself for the re-ordered solve, and invariants (affine
+refinement, Richardson on a synthetic sequence, linearity, superposition,
+Maxwell-Betti reciprocity, rigid-motion invariance, equilibrium of the
+reactions).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import barhinge as bh
+from barhinge.pattern import CreasePattern
+from studies import crosscheck as cc
+
+TERMS = ("bars", "fold_hinges", "facet_hinges")
+
+
+def strip(L, W, nx, ny):
+    """Flat L x W strip of nx x ny square-ish cells, a V crease across it at x = L / 2."""
+    xs, ys = np.linspace(0, L, nx + 1), np.linspace(0, W, ny + 1)
+    V = np.array([(x, y) for x in xs for y in ys])
+
+    def node(i, j):
+        return i * (ny + 1) + j
+
+    E, A = [], []
+    for i in range(nx + 1):
+        for j in range(ny):
+            E.append((node(i, j), node(i, j + 1)))
+            A.append("B" if i in (0, nx) else ("V" if i == nx // 2 else "F"))
+    for i in range(nx):
+        for j in range(ny + 1):
+            E.append((node(i, j), node(i + 1, j)))
+            A.append("B" if j in (0, ny) else "F")
+    F = [[node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)] for i in range(nx) for j in range(ny)]
+    angles = np.where(np.array(A) == "V", 1.0, 0.0)
+    return bh.triangulate(CreasePattern(V, E, A, angles, F).validate())
+
+
+def strip_case(nx, ny, crease_scale, L=1.0, W=0.25, P=1e-6):
+    """Simply supported strip (z held on both ends), a line load P across the crease."""
+    mesh = strip(L, W, nx, ny)
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.0, t=0.01, crease_length_scale=crease_scale)
+    x = mesh.vertices
+    ends = np.flatnonzero(np.isclose(x[:, 0], 0) | np.isclose(x[:, 0], L))
+    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.0, supports=[(int(i), "z") for i in ends])
+    mid = np.flatnonzero(np.isclose(x[:, 0], L / 2))
+    mid = mid[np.argsort(x[mid, 1])]
+    f = np.zeros((mesh.n_vertices, 3))
+    f[mid, 2] = -P / ny
+    f[mid[[0, -1]], 2] = -P / (2 * ny)  # the consistent nodal loads of a uniform line load
+    return scene, f, paper
+
+
+@pytest.fixture(scope="module")
+def miura():
+    """A folded 2 x 2 Miura sheet (prestressed: fold targets at 50 %) and two load cases."""
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01, crease_length_scale=1.0)
+    scene = bh.Scene(bh.triangulate(bh.patterns.miura(2, 2, 1.0, 1.0, np.radians(60))), stiffness=paper,
+                     terms=TERMS, percent=0.5)
+    result = bh.fold(scene)
+    assert result.converged
+    f1, supports = cc.natural_load_case(scene.mesh, result.positions, "bend-x", 1e-4)
+    f2 = np.zeros_like(f1)
+    f2[np.argmax(result.positions[:, 2]), 2] = 3e-5  # z only: the z supports leave in-plane motions free
+    return scene, result, supports, f1, f2
+
+
+# ------------------------------------------------------------------ helpers
+def test_refine_places_the_lattice_of_each_triangle():
+    X = np.array([[0.0, 0.0, 0.0], [3.0, 0.0, 1.0], [0.0, 3.0, 2.0], [3.0, 3.0, 0.0]])
+    T = np.array([[0, 1, 2], [1, 3, 2]])
+    s = 3
+    ref = cc.refine(X, T, s)
+    n_edges = 5
+    assert ref.vertices.shape[0] == 4 + n_edges * (s - 1) + 2 * (s - 1) * (s - 2) // 2
+    assert ref.triangles.shape[0] == 2 * s * s
+    # every fine node of triangle 0 is a lattice point a + (i b' + j c') / s
+    a, b, c = X[0], X[1], X[2]
+    lattice = {tuple(np.round(a + (i * (b - a) + j * (c - a)) / s, 12)) for i in range(s + 1) for j in range(s + 1 - i)}
+    nodes0 = np.unique(ref.triangles[ref.parent == 0])
+    assert {tuple(np.round(p, 12)) for p in ref.vertices[nodes0]} == lattice
+    # areas add up, and every sub-triangle keeps its parent's normal (orientation)
+    def normals(V, F):
+        return np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    nf, nc = normals(ref.vertices, ref.triangles), normals(X, T)
+    np.testing.assert_allclose(np.bincount(ref.parent, weights=0.5 * np.linalg.norm(nf, axis=1)),
+                               0.5 * np.linalg.norm(nc, axis=1), rtol=1e-12)
+    np.testing.assert_allclose(nf / np.linalg.norm(nf, axis=1)[:, None],
+                               (nc / np.linalg.norm(nc, axis=1)[:, None])[ref.parent], atol=1e-12)
+    # the shared edge is one chain of s + 1 nodes used by both parents
+    chain = ref.edge_chains[(1, 2)]
+    np.testing.assert_allclose(ref.vertices[chain], X[1] + np.linspace(0, 1, s + 1)[:, None] * (X[2] - X[1]))
+    for p in (0, 1):
+        assert set(chain) <= set(np.unique(ref.triangles[ref.parent == p]))
+
+
+def test_richardson_recovers_a_synthetic_sequence():
+    h = [1.0, 0.5, 0.25]
+    order, ext, err = cc.richardson(h, [2 + 3 * x**1.5 for x in h])
+    assert order == pytest.approx(1.5, rel=1e-12)
+    assert ext == pytest.approx(2.0, rel=1e-12)
+    assert err == pytest.approx(3 * 0.25**1.5 / 2, rel=1e-12)
+    # oscillating differences: no order, the last difference as the error
+    order, ext, err = cc.richardson(h, [1.0, 1.2, 1.1])
+    assert math.isnan(order) and ext == 1.1 and err == pytest.approx(0.1 / 1.1)
+
+
+def test_reordered_shell_solve_equals_facetshell_solve():
+    from fem_reference.shell import FacetShell, ShellMaterial
+
+    X = bh.patterns.miura_folded(2, 2, 1.0, 1.0, np.radians(60), np.radians(50))
+    mesh = bh.triangulate(bh.patterns.miura(2, 2, 1.0, 1.0, np.radians(60)))
+    creases = mesh.edges[np.isin(mesh.assignments, ["M", "V"])]
+    shell = FacetShell(X, np.asarray(mesh.faces), ShellMaterial(1e3, 0.3, 0.01), crease_edges=creases,
+                       crease_mode="hinged", crease_stiffness=0.02)
+    fixed = np.zeros((len(X), 3), bool)
+    fixed[[0, 1, 5]] = True
+    f = np.zeros((len(X), 3))
+    f[-1] = [1e-3, 2e-3, -3e-3]
+    ours = cc._solve_shell(shell, {"a": f}, fixed, "test")["a"]
+    ref = shell.solve(f, fixed)
+    np.testing.assert_allclose(ours.displacements, ref.displacements, rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(ours.rotations, ref.rotations, rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(ours.reactions, ref.reactions, atol=1e-9 * np.abs(ref.reactions).max())
+
+
+# -------------------------------------------------------------- closed form
+@pytest.mark.parametrize("crease_scale", [0.05, 1.0])
+def test_hinged_strip_matches_the_closed_form(crease_scale):
+    """delta = P L^3 / (48 D W) + P L^2 / (16 k W): plate bending plus the crease spring."""
+    L, W, P = 1.0, 0.25, 1e-6
+    scene, f, paper = strip_case(8, 2, crease_scale, L, W, P)
+    check = cc.cross_check(scene, {"mid": f}, levels=(1, 2, 4))
+    case = check.cases["mid"]
+    k = paper.D / crease_scale
+    exact = P * L**3 / (48 * paper.D * W) + P * L**2 / (16 * k * W)
+    # the shell converges at order 2 to the closed form
+    assert case.compliance_shell_extrapolated / P == pytest.approx(exact, rel=1e-6)
+    assert case.observed_order == pytest.approx(2.0, abs=0.01)
+    assert case.shell_error < 0.01
+    # the crease rotation is statically determinate: M / (k W), M = P L / 4, in both models
+    theta = P * L / 4 / (k * W)
+    np.testing.assert_allclose(case.crease_rotation_shell, theta, rtol=1e-6)
+    np.testing.assert_allclose(case.crease_rotation_bh, theta, rtol=1e-9)
+    # the bar-and-hinge plate part is stiffer than Kirchhoff's on this coarse mesh
+    assert case.stiffness_ratio == pytest.approx(exact * P / case.compliance_bh, rel=1e-6)
+    assert case.stiffness_ratio > 1.0
+    assert check.verdict.startswith(f"the bar-and-hinge response is within {100 * check.gap:.3g} %")
+
+
+def test_hinged_strip_gap_shrinks_as_the_bar_and_hinge_mesh_refines():
+    gaps = []
+    for nx, ny in ((8, 2), (16, 4)):
+        scene, f, _ = strip_case(nx, ny, 0.05)
+        gaps.append(cc.cross_check(scene, {"mid": f}, levels=(1, 2)).gap)
+    assert gaps[1] < 0.5 * gaps[0]
+
+
+# --------------------------------------------------------------- invariants
+def test_linear_superposition_and_reciprocity(miura):
+    scene, result, supports, f1, f2 = miura
+    check = cc.cross_check(result, {"f1": f1, "f2": f2, "sum": f1 + f2, "twice": 2 * f1}, scene=scene,
+                           supports=supports, levels=(1, 2))
+    c = check.cases
+    for field in ("displacement_bh", "displacement_shell", "reaction_bh", "reaction_shell"):
+        a, b, s = getattr(c["f1"], field), getattr(c["f2"], field), getattr(c["sum"], field)
+        np.testing.assert_allclose(s, a + b, atol=1e-9 * np.abs(s).max())
+        np.testing.assert_allclose(getattr(c["twice"], field), 2 * a, atol=1e-9 * np.abs(a).max())
+    assert c["twice"].compliance_bh == pytest.approx(4 * c["f1"].compliance_bh, rel=1e-10)
+    assert c["twice"].stiffness_ratio == pytest.approx(c["f1"].stiffness_ratio, rel=1e-10)
+    # Maxwell-Betti: f1 . u(f2) = f2 . u(f1), both models (the shell's u is the work-conjugate mean)
+    for field in ("displacement_bh", "displacement_shell"):
+        w12 = np.sum(f1 * getattr(c["f2"], field))
+        w21 = np.sum(f2 * getattr(c["f1"], field))
+        assert w12 == pytest.approx(w21, rel=1e-8)
+    # equilibrium: the reactions balance the loads (resultant) in both models
+    for case, f in (("f1", f1), ("f2", f2)):
+        for field in ("reaction_bh", "reaction_shell"):
+            np.testing.assert_allclose(getattr(c[case], field).sum(axis=0), -f.sum(axis=0),
+                                       atol=1e-9 * np.abs(f).sum())
+
+
+def _stress_free(scene, X):
+    mesh = scene.mesh.copy(vertices=np.asarray(X, float), fold_angles=scene.mesh.measured_fold_angles(X))
+    return bh.Scene(mesh, stiffness=scene.stiffness, terms=scene.terms, percent=1.0)
+
+
+def test_rigid_motion_of_the_folded_state_changes_nothing(miura):
+    scene, result, supports, f1, _ = miura
+    X = result.positions
+    c, s = math.cos(0.7), math.sin(0.7)
+    Q = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ np.array([[1.0, 0, 0], [0, c, -s], [0, s, c]])
+    shift = np.array([3.0, -1.0, 2.0])
+    fixed = np.zeros((len(X), 3), bool)
+    fixed[[0, 1, 2, 3]] = True  # all components: a support that rotates with the sheet
+    checks = []
+    for pos, f in ((X, f1), (X @ Q.T + shift, f1 @ Q.T)):
+        sc = _stress_free(scene, pos)
+        checks.append(cc.cross_check(sc, {"f": f}, supports=fixed, levels=(1, 2)))
+    a, b = checks[0].cases["f"], checks[1].cases["f"]
+    assert checks[0].fold_result is None  # a stress-free scene is checked where it stands
+    for key in ("compliance_bh", "compliance_shell_extrapolated", "stiffness_ratio", "strain_difference",
+                "displacement_difference", "crease_rotation_difference"):
+        assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-7), key
+    np.testing.assert_allclose(b.displacement_bh, a.displacement_bh @ Q.T, atol=1e-9 * np.abs(a.displacement_bh).max())
+    # no prestress in a stress-free state: both bar-and-hinge Hessians agree
+    assert a.compliance_bh_stress_free == pytest.approx(a.compliance_bh, rel=1e-10)
+
+
+def test_prestressed_fold_differs_from_its_stress_free_hessian(miura):
+    scene, result, supports, f1, _ = miura
+    case = cc.cross_check(result, {"bend": f1}, scene=scene, supports=supports, levels=(1, 2)).cases["bend"]
+    # the 50 % fold targets are not a rigid-folding state of the Miura: hinge moments remain
+    assert abs(case.compliance_bh / case.compliance_bh_stress_free - 1) > 1e-3
+
+
+# ------------------------------------------------------------------- errors
+def test_bad_input_raises_scene_errors(miura):
+    scene, result, supports, f1, _ = miura
+    with pytest.raises(bh.SceneError, match="pass scene="):
+        cc.cross_check(result, f1)
+    with pytest.raises(bh.SceneError, match="constant ratio"):
+        cc.cross_check(result, f1, scene=scene, supports=supports, levels=(1, 2, 3))
+    with pytest.raises(bh.SceneError, match="increasing"):
+        cc.cross_check(result, f1, scene=scene, supports=supports, levels=(2, 1))
+    with pytest.raises(bh.SceneError, match="is zero"):
+        cc.cross_check(result, {"none": 0 * f1}, scene=scene, supports=supports)
+    with pytest.raises(bh.SceneError, match="shape"):
+        cc.cross_check(result, f1[:-1], scene=scene, supports=supports)
+    with pytest.raises(bh.SceneError, match="'push'.*no supports"):
+        cc.cross_check(result, {"push": f1}, scene=scene)  # unbalanced on a free sheet
+    with pytest.raises(bh.SceneError, match="no loads"):
+        cc.cross_check(result, scene=scene)
+    at_rest = _stress_free(scene, result.positions)
+    peer = bh.Scene(at_rest.mesh, stiffness=bh.OrigamiSimulator(), percent=1.0)
+    with pytest.raises(bh.SceneError, match="PhysicalStiffness"):
+        cc.cross_check(peer, f1, supports=supports)
+    with pytest.raises(bh.SceneError, match="unknown"):
+        cc.natural_load_case(scene.mesh, result.positions, "shear-q")
+
+
+def test_natural_load_cases_carry_the_force_on_the_named_sides():
+    mesh = bh.triangulate(bh.patterns.flat_sheet("right", 4))
+    X = mesh.vertices_3d
+    f, sup = cc.natural_load_case(mesh, X, "stretch-x", 2.0)
+    right = np.isclose(X[:, 0], 1.0)
+    assert f[:, 0].sum() == pytest.approx(2.0) and np.all(f[~right] == 0) and np.all(f[right, 0] > 0)
+    assert sorted(i for i, _ in sup) == sorted(np.flatnonzero(np.isclose(X[:, 0], 0.0)).tolist())
+    f, sup = cc.natural_load_case(mesh, X, "bend-y", 1.0)
+    assert f[:, 2].sum() == pytest.approx(-1.0)
+    assert np.allclose(X[f[:, 2] != 0, 1], 0.5) and {c for _, c in sup} == {"z"}
