@@ -30,16 +30,21 @@ What is compared
   it lies on is held in it: a supported boundary line stays a line.
   Translations only: a bar-and-hinge node has no rotation.
 * **Loads.**  A nodal force of the bar-and-hinge model is a resultant.  In the
-  shell it is spread with the coarse hat function of its node: along the
-  node's crease edges for a node on a fold crease (a crease end on the
-  boundary included), along the boundary for another boundary node, and
-  over the node's triangles otherwise
-  (weights :math:`S_{ij} = \phi_i(x_j) w_j / \sum_j \phi_i(x_j) w_j`, ``w_j`` the
-  lumped length or area of fine node ``j``; the resultant is kept exactly,
-  ``S = I`` at level 1).  A point force would make the continuum answer
-  diverge under refinement (in-plane, logarithmically); the spread load
-  converges.  The shell's displacement of a coarse node is the same
-  weighted mean :math:`\bar u_i = \sum_j S_{ij} u_j`, so the compliance
+  shell it is spread with the coarse hat function of its node, along a line
+  for a node on the boundary or on a fold crease and over the node's
+  triangles otherwise (weights :math:`S_{ij} = \phi_i(x_j) w_j / \sum_j
+  \phi_i(x_j) w_j`, ``w_j`` the lumped length or area of fine node ``j``;
+  the resultant is kept exactly, ``S = I`` at level 1).  At a crease end on
+  the boundary the part of the force normal to the sheet (the node's mean
+  facet normal) follows the crease and the part along the sheet the
+  boundary, so that a line load across a strip stays on its line and an
+  in-plane edge load on the edge.  A point force would make the continuum
+  answer diverge under refinement (in-plane, logarithmically); the spread
+  load converges, but its moment about a point may differ from the point
+  forces' by a fraction of a mesh size times the force, which the minimal
+  supports of a free sheet then take as small reactions.  The shell's
+  displacement of a coarse node is the matching weighted mean
+  :math:`\bar u_i = \sum_j S_{ij} u_j` (per part), so the compliance
   ``f . u_bar`` is work-conjugate to the load in both models.
 * **Linear analysis.**  The bar-and-hinge stiffness is the Hessian of the
   total potential at the folded equilibrium (``model.hessian``, with the
@@ -442,11 +447,13 @@ def _load_cases(loads, scene, n):
     return out
 
 
-def _spread_weights(n, ref: RefinedMesh, boundary_pairs, crease_pairs):
+def _spread_weights(n, ref: RefinedMesh, boundary_pairs, crease_pairs, crease_first: bool):
     """Load-spreading matrix S (n, nf), rows summing to one (module doc).
 
-    A coarse node on a fold crease spreads along its crease edges, else a
-    node on the boundary along its boundary edges, else over its triangles.
+    A coarse node on a line (the boundary, a fold crease) spreads along its
+    edges of that line, any other node over its triangles.  A node on both
+    uses its crease edges when ``crease_first`` (the part of a force normal
+    to the sheet) and its boundary edges otherwise (the part along it).
     """
     P = ref.prolongation
     Xf, Tf = ref.vertices, ref.triangles
@@ -454,7 +461,8 @@ def _spread_weights(n, ref: RefinedMesh, boundary_pairs, crease_pairs):
     area = 0.5 * np.linalg.norm(np.cross(Xf[Tf[:, 1]] - Xf[Tf[:, 0]], Xf[Tf[:, 2]] - Xf[Tf[:, 0]]), axis=1)
     weights = [np.bincount(Tf.ravel(), weights=np.repeat(area / 3.0, 3), minlength=nf)]
     category = np.zeros(n, dtype=np.int64)
-    for c, pairs in ((1, boundary_pairs), (2, crease_pairs)):  # crease last: it wins
+    lines = (boundary_pairs, crease_pairs) if crease_first else (crease_pairs, boundary_pairs)
+    for c, pairs in enumerate(lines, start=1):  # the last one wins
         fe = ref.chain_edges(pairs)
         w = np.zeros(nf)
         if fe.size:
@@ -469,6 +477,43 @@ def _spread_weights(n, ref: RefinedMesh, boundary_pairs, crease_pairs):
     S = S.tocsr()
     rs = np.asarray(S.sum(axis=1)).ravel()
     return sp.diags(1.0 / rs) @ S
+
+
+class _Spread:
+    """Spread nodal forces onto a refined mesh and take the work-conjugate mean displacement.
+
+    The part of a force along the node's mean facet normal ``m`` (area
+    weighted) spreads crease-first, the rest boundary-first
+    (:func:`_spread_weights`): an out-of-plane load on a crease end stays on
+    the crease, an in-plane load on a boundary node stays on the boundary.
+    The mean displacement uses the same split, so ``f . mean(u)`` is the work
+    of the spread load.
+    """
+
+    def __init__(self, X, T, ref, boundary_pairs, crease_pairs):
+        n = X.shape[0]
+        cr = np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]])  # 2 x area x unit normal
+        m = np.zeros((n, 3))
+        for k in range(3):
+            np.add.at(m, T[:, k], cr)
+        self.normal = m / np.maximum(np.linalg.norm(m, axis=1), 1e-300)[:, None]
+        self.S_normal = _spread_weights(n, ref, boundary_pairs, crease_pairs, crease_first=True)
+        self.S_along = _spread_weights(n, ref, boundary_pairs, crease_pairs, crease_first=False)
+
+    def _split(self, v):
+        vn = np.sum(v * self.normal, axis=1)[:, None] * self.normal
+        return vn, v - vn
+
+    def loads(self, f):
+        """Fine nodal forces (nf, 3) of coarse nodal forces ``f`` (n, 3)."""
+        fn, ft = self._split(np.asarray(f, dtype=float))
+        return np.asarray(self.S_normal.T @ fn) + np.asarray(self.S_along.T @ ft)
+
+    def mean(self, u):
+        """Coarse work-conjugate mean (n, 3) of fine displacements ``u`` (nf, 3)."""
+        un, _ = self._split(np.asarray(self.S_normal @ u))
+        _, ut = self._split(np.asarray(self.S_along @ u))
+        return un + ut
 
 
 def _boundary_pairs(T, n):
@@ -754,13 +799,13 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
         count = np.asarray(nz.sum(axis=1)).ravel()
         fixed = np.stack([np.asarray(nz @ held[:, c].astype(float)).ravel() >= count - 0.5
                           for c in range(3)], axis=1)
-        S = _spread_weights(n, ref, bpairs, edges[fold_e])
+        spread = _Spread(X, T, ref, bpairs, edges[fold_e])
         fine_crease = ref.chain_edges(edges[fold_e])
-        fine_loads = {name: np.asarray(S.T @ f) for name, f in cases.items()}
+        fine_loads = {name: spread.loads(f) for name, f in cases.items()}
         solved = _solve_shell(shell, fine_loads, fixed, f"facet shell, level {s} ({shell.n_facets} facets)")
         for name, f in cases.items():
             ff, res = fine_loads[name], solved[name]
-            ubar = np.asarray(S @ res.displacements)
+            ubar = spread.mean(res.displacements)
             Rc = np.asarray(P.T @ res.reactions)
             # membrane strain averaged onto the coarse triangles, in the coarse frames
             eps_f = _strain_in_frames(res.membrane_strain, shell.frames, coarse_frames[ref.parent])
@@ -822,9 +867,11 @@ LOAD_CASES = {
 def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     """Loads and supports of a standard load case on a folded sheet.
 
-    Sides are found on the flat pattern's coordinates (``x``, ``y``; a 3D
-    mesh uses its own) and the top and bottom on the folded ``z``, each
-    within ``1e-6`` of the sheet's size of its extreme.
+    Sides are the boundary nodes within 3/4 of the median boundary edge
+    length of the extreme flat pattern coordinate (``x``, ``y``; a 3D mesh
+    uses its own), so that a zig-zag edge (a Miura sheet's) is one side;
+    the top and bottom are the nodes within ``1e-6`` of the sheet's size of
+    the extreme folded ``z``.
 
     Parameters
     ----------
@@ -859,10 +906,20 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     size = float(np.ptp(X, axis=0).max())
     tol = 1e-6 * max(size, float(np.ptp(Q, axis=0).max()))
 
+    T = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+    bpairs = _boundary_pairs(T, n)
+    on_boundary = np.zeros(n, bool)
+    on_boundary[bpairs.ravel()] = True
+    band = 0.75 * float(np.median(np.linalg.norm(Q[bpairs[:, 1]] - Q[bpairs[:, 0]], axis=1)))
+
     def side(values, high):
+        """Boundary nodes within 3/4 of a boundary edge of the extreme (a zig-zag edge is one side)."""
         v = values.max() if high else values.min()
-        nodes = np.flatnonzero(np.abs(values - v) <= tol)
-        return nodes
+        return np.flatnonzero(on_boundary & (np.abs(values - v) <= max(band, tol)))
+
+    def ring(values, high):
+        v = values.max() if high else values.min()
+        return np.flatnonzero(np.abs(values - v) <= tol)
 
     f = np.zeros((n, 3))
     axis = {"x": 0, "y": 1, "z": 2}[name[-1]]
@@ -879,7 +936,7 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
         f[mid, 2] = -force / mid.size
         supports = [(int(i), "z") for i in np.concatenate([lo, hi])]
     else:
-        lo, hi = side(X[:, 2], False), side(X[:, 2], True)
+        lo, hi = ring(X[:, 2], False), ring(X[:, 2], True)
         if name == "compress-z":
             f[hi, 2] = -force / hi.size
             supports = [(int(i), "z") for i in lo]
@@ -896,3 +953,94 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
         raise SceneError(f"load case {name!r}: the two sides of the sheet along {comp} are not distinct "
                          "node sets; pick another case")
     return f, supports
+
+
+# ---------------------------------------------------------------- command line
+def add_check_parser(sub):
+    """Add ``check`` to the ``python -m studies`` subcommands (`studies.runner.build_parser`)."""
+    p = sub.add_parser(
+        "check", help="cross-check a folded pattern's linear stiffness against the facet shell",
+        description="Fold PATTERN with barhinge.PhysicalStiffness, then compare the linear response "
+                    "under each --load case with the facet shell on the same folded geometry "
+                    "(studies.cross_check).  Lengths are the pattern's own units; the defaults of "
+                    "--thickness and --crease-scale are fractions of the sheet's size.")
+    p.add_argument("pattern", help="FOLD or SVG file, or a file name under data/patterns/")
+    p.add_argument("--percent", type=float, required=True, metavar="P", help="fold percent, 0 <= P <= 1")
+    p.add_argument("--load", action="append", required=True, choices=list(LOAD_CASES), metavar="CASE",
+                   help="load case (repeatable): " + "; ".join(f"{k}: {v}" for k, v in LOAD_CASES.items()))
+    p.add_argument("--E", type=float, default=1e3, help="Young's modulus (default 1e3)")
+    p.add_argument("--nu", type=float, default=0.3, help="Poisson ratio, 0 <= nu < 0.5 (default 0.3)")
+    p.add_argument("--thickness", type=float, help="sheet thickness (default 1/100 of the sheet's size)")
+    p.add_argument("--crease-scale", type=float, metavar="LSTAR",
+                   help="crease length scale L* (fold hinge k = L D / L*; default 1/10 of the size)")
+    p.add_argument("--levels", default="1,2,4", help="shell refinement levels (default 1,2,4)")
+    p.add_argument("--force", type=float, default=1e-3, help="total force of each case (default 1e-3)")
+    return p
+
+
+def _find_pattern(name):
+    from pathlib import Path
+
+    from barhinge.errors import PatternError
+    from studies.data import data_dir
+
+    path = Path(name)
+    if path.is_file():
+        return path
+    try:
+        hits = sorted((data_dir() / "patterns").rglob(path.name))
+    except FileNotFoundError:
+        hits = []
+    if len(hits) == 1:
+        return hits[0]
+    if len(hits) > 1:
+        raise PatternError(f"{name}: several files of that name under data/patterns ({', '.join(map(str, hits))}); "
+                           "give the path")
+    raise PatternError(f"{name}: no such file (nor under data/patterns/)")
+
+
+def main_check(args) -> int:
+    """Run ``python -m studies check``; returns the exit code (0 done, 2 bad input, 3 a solve failed)."""
+    import sys
+    import warnings
+
+    import barhinge as bh
+    from barhinge.errors import BarhingeError
+    from fem_reference.errors import SingularSystemError
+
+    if not 0.0 <= args.percent <= 1.0:
+        hint = f"; did you mean {args.percent / 100:g}?" if 1.0 < args.percent <= 100.0 else ""
+        print(f"error: --percent must lie in [0, 1], got {args.percent:g}{hint}", file=sys.stderr)
+        return 2
+    try:
+        levels = [int(v) for v in str(args.levels).split(",")]
+    except ValueError:
+        print(f"error: --levels must be integers separated by commas, got {args.levels!r}", file=sys.stderr)
+        return 2
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", bh.PatternWarning)
+            pattern = bh.load(_find_pattern(args.pattern))
+        mesh = bh.triangulate(pattern)
+        size = float(np.ptp(mesh.vertices, axis=0).max())
+        t = args.thickness if args.thickness is not None else 0.01 * size
+        lstar = args.crease_scale if args.crease_scale is not None else 0.1 * size
+        paper = bh.PhysicalStiffness(E=args.E, nu=args.nu, t=t, crease_length_scale=lstar)
+        scene = bh.Scene(mesh, stiffness=paper, terms=("bars", "fold_hinges", "facet_hinges"),
+                         percent=args.percent)
+        print(f"{args.pattern}: {mesh.n_vertices} nodes, {len(mesh.faces)} triangles; E = {args.E:g}, "
+              f"nu = {args.nu:g}, t = {t:g}, L* = {lstar:g} (pattern units); folding to {args.percent:g}")
+        result = bh.fold(scene)
+        print(f"fold: {result.status}, residual {result.certificate.residual:.2e}, {result.wall_time:.1f} s")
+        if not result.converged:
+            print("error: the fold did not converge; cannot linearise about it", file=sys.stderr)
+            return 3
+        for case in args.load:
+            f, supports = natural_load_case(mesh, result.positions, case, args.force)
+            check = cross_check(result, {case: f}, scene=scene, supports=supports, levels=levels)
+            print()
+            print(check.summary())
+    except (BarhingeError, SingularSystemError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 3 if isinstance(exc, (SingularSystemError, bh.SolverDidNotConvergeError)) else 2
+    return 0
