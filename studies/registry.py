@@ -25,6 +25,7 @@ STUDY_MODULES: tuple[str, ...] = (
     # part 2: folding, folded stiffness, solvers, robustness, scale, the corpus
     "studies.fold_kinematics",
     "studies.folded_stiffness",
+    "studies.cross_check_study",
     "studies.speed_vs_error",
     "studies.stability",
     "studies.scaling",

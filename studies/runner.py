@@ -534,6 +534,9 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--quick", action="store_true", help=f"default --out {DEFAULT_QUICK_OUT}/")
         p.add_argument("--out", type=Path, metavar="DIR",
                        help=f"output folder (default {DEFAULT_OUT}/, or {DEFAULT_QUICK_OUT}/ with --quick)")
+    from studies.crosscheck import add_check_parser
+
+    add_check_parser(sub)
     return parser
 
 
@@ -744,6 +747,10 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    if args.command == "check":
+        from studies.crosscheck import main_check
+
+        return main_check(args)
     try:
         studies = discover(args.module)
         if args.command == "list":

@@ -257,3 +257,24 @@ def test_natural_load_cases_carry_the_force_on_the_named_sides():
     f, sup = cc.natural_load_case(mesh, X, "bend-y", 1.0)
     assert f[:, 2].sum() == pytest.approx(-1.0)
     assert np.allclose(X[f[:, 2] != 0, 1], 0.5) and {c for _, c in sup} == {"z"}
+
+
+# ------------------------------------------------------------- command line
+def test_check_command_prints_the_verdict(capsys):
+    from studies.runner import main
+
+    code = main(["check", "waterbombBase.svg", "--percent", "0.3", "--load", "bend-x", "--load", "stretch-x",
+                 "--levels", "1,2"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert out.count("the bar-and-hinge response is within") == 2
+    assert "fold: converged" in out
+
+
+def test_check_command_refuses_a_percent_out_of_range(capsys):
+    from studies.runner import main
+
+    assert main(["check", "waterbombBase.svg", "--percent", "60", "--load", "bend-x"]) == 2
+    assert "did you mean 0.6" in capsys.readouterr().err
+    assert main(["check", "no-such-pattern.svg", "--percent", "0.5", "--load", "bend-x"]) == 2
+    assert "no such file" in capsys.readouterr().err

@@ -1,0 +1,314 @@
+"""Cross-check on real patterns: where the linear bar-and-hinge stiffness is close to the facet shell and where not.
+
+`studies.cross_check` (module `studies.crosscheck`) on folded states of a
+Miura sheet, a waterbomb tessellation (Origami Simulator's
+``waterbomb.svg``) and a deployed Kresling cell, each under its natural load
+cases, with `barhinge.PhysicalStiffness` (E, nu, t, L*) and the facet shell
+of `fem_reference.shell` on the same folded triangles refined 2, 4, 8 times
+per edge (1, 2, 4 in the quick run), creases hinged with the bar-and-hinge
+fold-hinge stiffness per length ``D / L*``:
+
+* **Miura sheet** (``barhinge.patterns.miura``, folded to 50 %): in-plane
+  stretch along each pattern axis, three-point bending along each.
+* **Waterbomb tessellation** (``waterbomb.svg``, folded to 30 %): in-plane
+  compression along x (the sheet's natural mode: the waterbombs close) and
+  three-point bending.
+* **Kresling cell** (``barhinge.patterns.kresling``, the deployed tube as a
+  stress-free rest state; the seam of the flat pattern stays a cut in both
+  models): axial compression and twist about the axis.
+
+Anchor: the hinged plate strip in cylindrical bending (nu = 0), whose
+compliance ``P L^3 / (48 D W) + P L^2 / (16 k W)`` and crease rotation
+``P L / (4 k W)`` are known in closed form: the shell must reproduce both
+(accuracy; the reference checks itself), the bar-and-hinge crease
+rotation too (statically determinate), and its plate-bending gap is a
+limitation.
+
+Claim kinds: every bar-and-hinge/shell gap is a limitation (reported with
+its figure, never a pass); the shell's own convergence and the closed-form
+anchor are accuracy claims; the time of one check on a sheet of a few
+thousand facets is a performance claim.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from studies.report import Claim, fmt, new_figure, save_figure, write_report_md
+
+NAME = "cross_check"
+#: the point cache follows the cross-check itself as well as the two models
+CACHE_DEPENDS = ("barhinge", "fem_reference", "studies.crosscheck")
+TITLE = "Cross-check on real patterns: bar-and-hinge against the facet shell, Miura, waterbomb, Kresling"
+
+MATERIAL = {"E": 1.0e3, "nu": 0.3, "t": 0.01}
+
+CONFIG = {
+    "material": MATERIAL,
+    "levels": [2, 4, 8],
+    # crease length scale L* in units of the pattern's panel size (a = 1 for the generators)
+    "patterns": [
+        {"name": "miura", "kind": "miura", "cells": 4, "alpha_deg": 60.0, "percent": 0.5, "crease_scale": 1.0,
+         "cases": [["stretch-x", 1e-3], ["stretch-y", 1e-3], ["bend-x", 1e-4], ["bend-y", 1e-4]]},
+        {"name": "waterbomb", "kind": "svg", "file": "Tessellations/waterbomb.svg", "percent": 0.3,
+         "crease_scale": 0.1, "thickness": 0.01,
+         "cases": [["stretch-x", -1e-3], ["bend-x", 1e-4]]},
+        {"name": "kresling", "kind": "kresling", "n": 6, "layers": 2, "crease_scale": 1.0,
+         "cases": [["compress-z", 1e-3], ["twist-z", 1e-3]]},
+    ],
+    "strip": {"length": 1.0, "width": 0.25, "cells": [16, 4], "crease_scale": 1.0},
+    # a sheet of a few thousand facets for the time claim (Miura cells per side)
+    "timing_cells": 20,
+    "tolerances": {"shell_converged": 0.05, "strip_shell": 1e-6, "strip_rotation": 1e-6, "time_s": 60.0},
+}
+QUICK_CONFIG = {
+    **CONFIG,
+    "levels": [1, 2, 4],
+    "patterns": [
+        {**CONFIG["patterns"][0], "cells": 3},
+        CONFIG["patterns"][1],
+        {**CONFIG["patterns"][2], "layers": 1},
+    ],
+    "strip": {**CONFIG["strip"], "cells": [8, 2]},
+    "timing_cells": 8,
+}
+
+
+# ------------------------------------------------------------------ scenes
+def _scene(spec, material):
+    """(scene, folded Result or None, positions) of a pattern spec."""
+    import warnings
+
+    import barhinge as bh
+    from studies.data import data_dir
+
+    terms = ("bars", "fold_hinges", "facet_hinges")
+    if spec["kind"] == "miura":
+        c = spec["cells"]
+        mesh = bh.triangulate(bh.patterns.miura(c, c, 1.0, 1.0, math.radians(spec["alpha_deg"])))
+        size = 1.0
+    elif spec["kind"] == "svg":
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", bh.PatternWarning)
+            pattern = bh.load(data_dir() / "patterns" / "origami-simulator" / "assets" / spec["file"])
+        mesh = bh.triangulate(pattern)
+        size = float(np.ptp(mesh.vertices, axis=0).max())
+    else:
+        flat = bh.triangulate(bh.patterns.kresling(spec["n"], spec["layers"]))
+        X = bh.patterns.kresling_folded(spec["n"], spec["layers"])
+        mesh = flat.copy(vertices=X, fold_angles=flat.measured_fold_angles(X))
+        size = 1.0
+    t = spec.get("thickness", material["t"] / size) * size
+    paper = bh.PhysicalStiffness(E=material["E"], nu=material["nu"], t=t,
+                                 crease_length_scale=spec["crease_scale"] * size)
+    if spec["kind"] == "kresling":
+        scene = bh.Scene(mesh, stiffness=paper, terms=terms, percent=1.0)
+        return scene, None, mesh.vertices_3d, size
+    scene = bh.Scene(mesh, stiffness=paper, terms=terms, percent=spec["percent"])
+    result = bh.fold(scene)
+    return scene, result, result.positions, size
+
+
+def pattern_point(point: dict) -> dict:
+    """Fold one pattern and cross-check every load case of it."""
+    from studies.crosscheck import cross_check, natural_load_case
+
+    spec = point["pattern"]
+    t0 = time.perf_counter()
+    scene, result, X, size = _scene(spec, point["material"])
+    fold_s = time.perf_counter() - t0
+    out = {"name": spec["name"], "nodes": scene.mesh.n_vertices, "facets": len(scene.mesh.faces),
+           "fold_s": fold_s, "fold_status": "at rest" if result is None else result.status, "cases": []}
+    if result is not None and not result.converged:
+        return out
+    for case, force in spec["cases"]:
+        f, supports = natural_load_case(scene.mesh, X, case, force * size)
+        state = scene if result is None else result
+        check = cross_check(state, {case: f}, scene=None if result is None else scene, supports=supports,
+                            levels=point["levels"])
+        row = check.cases[case].numbers()
+        row.update({"check_s": check.wall_time, "shell_facets": check.shell_facets, "verdict": check.verdict})
+        out["cases"].append(row)
+    return out
+
+
+def strip_point(point: dict) -> dict:
+    """The hinged plate strip of the closed-form anchor (nu = 0, line load across the crease)."""
+    import barhinge as bh
+    from barhinge.pattern import CreasePattern
+    from studies.crosscheck import cross_check
+
+    g = point["strip"]
+    L, W = g["length"], g["width"]
+    nx, ny = g["cells"]
+    xs, ys = np.linspace(0, L, nx + 1), np.linspace(0, W, ny + 1)
+    V = np.array([(x, y) for x in xs for y in ys])
+    node = lambda i, j: i * (ny + 1) + j  # noqa: E731
+    E, A = [], []
+    for i in range(nx + 1):
+        for j in range(ny):
+            E.append((node(i, j), node(i, j + 1)))
+            A.append("B" if i in (0, nx) else ("V" if i == nx // 2 else "F"))
+    for i in range(nx):
+        for j in range(ny + 1):
+            E.append((node(i, j), node(i + 1, j)))
+            A.append("B" if j in (0, ny) else "F")
+    F = [[node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)] for i in range(nx) for j in range(ny)]
+    mesh = bh.triangulate(CreasePattern(V, E, A, np.where(np.array(A) == "V", 1.0, 0.0), F).validate())
+    m = point["material"]
+    lstar = g["crease_scale"] * W
+    paper = bh.PhysicalStiffness(E=m["E"], nu=0.0, t=m["t"], crease_length_scale=lstar)
+    x = mesh.vertices
+    ends = np.flatnonzero(np.isclose(x[:, 0], 0) | np.isclose(x[:, 0], L))
+    scene = bh.Scene(mesh, stiffness=paper, terms=("bars", "fold_hinges", "facet_hinges"), percent=0.0,
+                     supports=[(int(i), "z") for i in ends])
+    mid = np.flatnonzero(np.isclose(x[:, 0], L / 2))
+    mid = mid[np.argsort(x[mid, 1])]
+    P = 1e-6
+    f = np.zeros((mesh.n_vertices, 3))
+    f[mid, 2] = -P / ny
+    f[mid[[0, -1]], 2] = -P / (2 * ny)
+    check = cross_check(scene, {"mid": f}, levels=point["levels"])
+    case = check.cases["mid"]
+    k = paper.D / lstar
+    return {"cells": [nx, ny], "exact": P * L**3 / (48 * paper.D * W) + P * L**2 / (16 * k * W),
+            "theta_exact": P * L / (4 * k * W), "shell": case.compliance_shell_extrapolated / P,
+            "bh": case.compliance_bh / P, "order": case.observed_order, "shell_error": case.shell_error,
+            "theta_shell": float(np.mean(case.crease_rotation_shell)),
+            "theta_bh": float(np.mean(case.crease_rotation_bh)), "stiffness_ratio": case.stiffness_ratio}
+
+
+def timing_point(point: dict) -> dict:
+    """One bend-x check on a Miura sheet of a few thousand facets (the fold is not timed)."""
+    spec = {"name": "timing", "kind": "miura", "cells": point["cells"], "alpha_deg": 60.0, "percent": 0.5,
+            "crease_scale": 1.0, "cases": [["bend-x", 1e-4]]}
+    out = pattern_point({"pattern": spec, "material": point["material"], "levels": [1, 2, 4]})
+    case = out["cases"][0] if out["cases"] else {}
+    return {"facets": out["facets"], "fold_s": out["fold_s"], "check_s": case.get("check_s", math.nan),
+            "shell_facets": case.get("shell_facets", []), "status": out["fold_status"]}
+
+
+def points(config: dict) -> list[dict]:
+    """One point per pattern (the main sweep)."""
+    return [{"pattern": spec, "material": config["material"], "levels": config["levels"]}
+            for spec in config["patterns"]]
+
+
+# ---------------------------------------------------------------------- run
+def run(config: dict, map_points) -> dict:
+    """Every pattern and load case, the closed-form strip, the timing; the claims."""
+    tol = config["tolerances"]
+    rows = map_points(pattern_point, points(config))
+    strip = map_points(strip_point, [{"strip": config["strip"], "material": config["material"],
+                                      "levels": config["levels"]}])[0]
+    timing = map_points(timing_point, [{"cells": config["timing_cells"], "material": config["material"]}])[0]
+    quick = config["levels"] != CONFIG["levels"]
+    claims = []
+    for r in rows:
+        claims.append(Claim.robustness(
+            f"{r['name']}_folds", {r["fold_status"]: 1}, acceptable=["converged", "at rest"],
+            text=f"{r['name']}: the scene folds to a certified equilibrium (or is at rest) before the check"))
+        for c in r["cases"]:
+            key = f"{r['name']}_{c['name'].replace('-', '_')}"
+            gap = c["stiffness_ratio"] - 1.0
+            close = "close to" if abs(gap) <= 0.1 else ("stiffer than" if gap > 0 else "softer than")
+            claims.append(Claim.limitation(
+                f"{key}_gap", gap, reference=c["compliance_shell_extrapolated"],
+                text=f"{r['name']}, {c['name']}: the bar-and-hinge stiffness is {close} the continuum's: "
+                     f"k_bh / k_shell - 1 (value; stress-free Hessian {fmt(c['stiffness_ratio_stress_free'] - 1)}), "
+                     f"displacements differ by {fmt(c['displacement_difference'])}, membrane strains by "
+                     f"{fmt(c['strain_difference'])}, crease rotations by {fmt(c['crease_rotation_difference'])} "
+                     "(relative L2); reference: the shell's extrapolated compliance"))
+            conv = Claim.at_most(
+                f"{key}_shell_converged", c["shell_error"], tol["shell_converged"], kind="accuracy",
+                text=f"{r['name']}, {c['name']}: the shell's compliance is converged (Richardson estimate of the "
+                     f"finest level's error, observed order {fmt(c['observed_order'])}) within tolerance, so the "
+                     "gap above is the bar-and-hinge model's and not the reference's")
+            if quick:
+                conv = conv.not_checked("the quick shell levels (1, 2, 4 subdivisions of the pattern's own "
+                                        "triangles) are too coarse for the 5 % tolerance")
+            claims.append(conv)
+    claims += [
+        Claim.within("strip_shell_closed_form", strip["shell"], strip["exact"], rtol=tol["strip_shell"],
+                     kind="accuracy",
+                     text="hinged plate strip (nu = 0): the shell's extrapolated midspan deflection equals "
+                          "P L^3 / (48 D W) + P L^2 / (16 k W) (beam theory with a rotational spring)"),
+        Claim.within("strip_shell_rotation", strip["theta_shell"], strip["theta_exact"],
+                     rtol=tol["strip_rotation"], kind="accuracy",
+                     text="hinged plate strip: the shell's crease rotation equals M / (k W), M = P L / 4"),
+        Claim.within("strip_bh_rotation", strip["theta_bh"], strip["theta_exact"], rtol=tol["strip_rotation"],
+                     kind="accuracy",
+                     text="hinged plate strip: the bar-and-hinge crease rotation equals M / (k W) (statically "
+                          "determinate: the fold hinge k = L D / L* is exact)"),
+        Claim.limitation("strip_bh_gap", strip["stiffness_ratio"] - 1.0, reference=strip["exact"],
+                         text=f"hinged plate strip ({strip['cells'][0]} x {strip['cells'][1]} cells): the "
+                              "bar-and-hinge stiffness against the closed form, k_bh / k_exact - 1 (value): its "
+                              "plate-bending part (facet hinges on the quads' diagonals) is stiffer than Kirchhoff's"),
+    ]
+    t_claim = Claim.at_most(
+        "time_few_thousand_facets", timing["check_s"], tol["time_s"], kind="performance",
+        text=f"one cross_check (bend-x, shell levels 1, 2, 4: {timing['shell_facets']} facets) of a folded Miura "
+             f"sheet of {timing['facets']} facets takes at most a minute (value: seconds of wall time, the fold "
+             "excluded; the machine's load varies)")
+    if timing["facets"] < 2000:
+        t_claim = t_claim.not_checked(f"the quick timing sheet has {timing['facets']} facets, not a few thousand")
+    claims.append(t_claim)
+    return {"patterns": rows, "strip": strip, "timing": timing, "claims": claims}
+
+
+# ------------------------------------------------------------------- report
+def report(doc: dict, out_dir: Path) -> None:
+    """A bar chart of the stiffness ratios and a table per pattern."""
+    r = doc["result"]
+    fig, ax = new_figure()
+    labels, ratios, free, errs = [], [], [], []
+    for p in r["patterns"]:
+        for c in p["cases"]:
+            labels.append(f"{p['name']}\n{c['name']}")
+            ratios.append(c["stiffness_ratio"])
+            free.append(c["stiffness_ratio_stress_free"])
+            errs.append(c["shell_error"] * c["stiffness_ratio"])
+    pos = np.arange(len(labels))
+    ax.bar(pos - 0.2, ratios, 0.4, yerr=errs, capsize=3, label="at the folded equilibrium")
+    ax.bar(pos + 0.2, free, 0.4, label="prestress removed")
+    ax.axhline(1.0, color="k", lw=0.8)
+    ax.set_xticks(pos)
+    ax.set_xticklabels(labels, fontsize=6)
+    ax.set_ylabel("k_bh / k_shell (error bar: shell discretisation)")
+    ax.legend(fontsize=7)
+    png = save_figure(fig, out_dir, "stiffness_ratios.png")
+
+    lines = ["Linear response about each folded state; differences are relative L2 norms (displacements at the "
+             "pattern's nodes, reactions over the load, membrane strain per triangle, crease rotations).", ""]
+    for p in r["patterns"]:
+        lines += [f"## {p['name']} ({p['nodes']} nodes, {p['facets']} facets; fold: {p['fold_status']}, "
+                  f"{p['fold_s']:.1f} s)", "",
+                  "| case | k_bh/k_shell | prestress removed | shell error | order | du | dR | d strain | "
+                  "d crease rotation | check time (s) |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for c in p["cases"]:
+            lines.append(f"| {c['name']} | {fmt(c['stiffness_ratio'])} | {fmt(c['stiffness_ratio_stress_free'])} | "
+                         f"{fmt(c['shell_error'])} | {fmt(c['observed_order'])} | "
+                         f"{fmt(c['displacement_difference'])} | {fmt(c['reaction_difference'])} | "
+                         f"{fmt(c['strain_difference'])} | {fmt(c['crease_rotation_difference'])} | "
+                         f"{c['check_s']:.1f} |")
+        lines += [""] + [f"- {c['name']}: {c['verdict']}" for c in p["cases"]] + [""]
+    s = r["strip"]
+    t = r["timing"]
+    lines += ["## Closed-form anchor: hinged plate strip", "",
+              f"{s['cells'][0]} x {s['cells'][1]} cells, nu = 0: deflection exact {fmt(s['exact'])}, shell "
+              f"(extrapolated, order {fmt(s['order'])}) {fmt(s['shell'])}, bar-and-hinge {fmt(s['bh'])}; crease "
+              f"rotation exact {fmt(s['theta_exact'])}, shell {fmt(s['theta_shell'])}, bar-and-hinge "
+              f"{fmt(s['theta_bh'])}.", "",
+              "## Time", "",
+              f"Miura sheet of {t['facets']} facets: fold {t['fold_s']:.1f} s, cross-check {t['check_s']:.1f} s "
+              f"(shell meshes of {t['shell_facets']} facets).", "",
+              "What the linear cross-check does not cover is listed in `studies/crosscheck.py` and "
+              "`docs/cross_check.md`: large rotations, snap-through and contact, the shell's missing "
+              "initial-stress stiffness, crease width and plasticity, distributed loads other than the spread "
+              "nodal forces, rotation supports."]
+    write_report_md(out_dir, doc, "\n".join(lines), [(png, "stiffness ratio per pattern and load case")])
