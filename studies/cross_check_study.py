@@ -222,7 +222,9 @@ def run(config: dict, map_points) -> dict:
                      f"k_bh / k_shell - 1 (value; stress-free Hessian {fmt(c['stiffness_ratio_stress_free'] - 1)}), "
                      f"displacements differ by {fmt(c['displacement_difference'])}, membrane strains by "
                      f"{fmt(c['strain_difference'])}, crease rotations by {fmt(c['crease_rotation_difference'])} "
-                     "(relative L2); reference: the shell's extrapolated compliance"))
+                     "(relative L2); reference: the shell's extrapolated compliance; the way the nodal load "
+                     f"is spread in the shell changes its compliance by {fmt(c['load_sensitivity'])} (where that "
+                     "is of the gap's size, the gap measures the load model as much as the sheet)"))
             conv = Claim.at_most(
                 f"{key}_shell_converged", c["shell_error"], tol["shell_converged"], kind="accuracy",
                 text=f"{r['name']}, {c['name']}: the shell's compliance is converged (Richardson estimate of the "
@@ -283,16 +285,19 @@ def report(doc: dict, out_dir: Path) -> None:
     png = save_figure(fig, out_dir, "stiffness_ratios.png")
 
     lines = ["Linear response about each folded state; differences are relative L2 norms (displacements at the "
-             "pattern's nodes, reactions over the load, membrane strain per triangle, crease rotations).", ""]
+             "pattern's nodes, reactions over the load, membrane strain per triangle, crease rotations).  'load "
+             "spread': the relative change of the shell's compliance over three ways of distributing each "
+             "bar-and-hinge nodal force near its node; where it is as large as the gap, the load case has no "
+             "unique continuum counterpart.", ""]
     for p in r["patterns"]:
         lines += [f"## {p['name']} ({p['nodes']} nodes, {p['facets']} facets; fold: {p['fold_status']}, "
                   f"{p['fold_s']:.1f} s)", "",
-                  "| case | k_bh/k_shell | prestress removed | shell error | order | du | dR | d strain | "
-                  "d crease rotation | check time (s) |",
-                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+                  "| case | k_bh/k_shell | prestress removed | shell error | order | load spread | du | dR | "
+                  "d strain | d crease rotation | check time (s) |",
+                  "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for c in p["cases"]:
             lines.append(f"| {c['name']} | {fmt(c['stiffness_ratio'])} | {fmt(c['stiffness_ratio_stress_free'])} | "
-                         f"{fmt(c['shell_error'])} | {fmt(c['observed_order'])} | "
+                         f"{fmt(c['shell_error'])} | {fmt(c['observed_order'])} | {fmt(c['load_sensitivity'])} | "
                          f"{fmt(c['displacement_difference'])} | {fmt(c['reaction_difference'])} | "
                          f"{fmt(c['strain_difference'])} | {fmt(c['crease_rotation_difference'])} | "
                          f"{c['check_s']:.1f} |")

@@ -45,7 +45,12 @@ What is compared
   supports of a free sheet then take as small reactions.  The shell's
   displacement of a coarse node is the matching weighted mean
   :math:`\bar u_i = \sum_j S_{ij} u_j` (per part), so the compliance
-  ``f . u_bar`` is work-conjugate to the load in both models.
+  ``f . u_bar`` is work-conjugate to the load in both models.  Each case is
+  also solved with the whole force spread crease-first and boundary-first:
+  the spread of the three compliances (``load_sensitivity``) says whether the
+  response depends on how a nodal force is distributed near its node (a
+  load at the tip of a folded zig-zag edge does), in which case no
+  continuum load corresponds to the bar-and-hinge one.
 * **Linear analysis.**  The bar-and-hinge stiffness is the Hessian of the
   total potential at the folded equilibrium (``model.hessian``, with the
   initial-stress terms of any fold-hinge moments and bar forces the state
@@ -278,6 +283,13 @@ class LoadCaseCheck:
     crease_rotation_difference : float
         ``||dtheta_bh - dtheta_shell|| / ||dtheta_shell||`` over the fold
         creases (length-weighted), NaN without creases.
+    load_sensitivity : float
+        ``(max - min) / c_shell`` of the finest shell's compliance over three
+        ways of spreading the nodal forces (the default split; the whole
+        force along creases first; along the boundary first).  Large (say
+        above the gap's own size) means the response is dominated by how the
+        bar-and-hinge nodal load is distributed near its node: the load case
+        has no unique continuum counterpart and the gap is not meaningful.
     displacement_bh, displacement_shell : ndarray, shape (n, 3)
         The two displacement fields at the coarse nodes (pattern length units).
     crease_rotation_bh, crease_rotation_shell : ndarray, shape (k,)
@@ -301,6 +313,7 @@ class LoadCaseCheck:
     reaction_difference: float
     strain_difference: float
     crease_rotation_difference: float
+    load_sensitivity: float
     displacement_bh: np.ndarray = field(repr=False)
     displacement_shell: np.ndarray = field(repr=False)
     crease_rotation_bh: np.ndarray = field(repr=False)
@@ -313,7 +326,7 @@ class LoadCaseCheck:
         keys = ("compliance_bh", "compliance_bh_stress_free", "compliance_shell_extrapolated",
                 "observed_order", "shell_error", "stiffness_ratio", "stiffness_ratio_stress_free",
                 "displacement_difference", "reaction_difference", "strain_difference",
-                "crease_rotation_difference")
+                "crease_rotation_difference", "load_sensitivity")
         out = {"name": self.name, "compliance_shell": [float(c) for c in self.compliance_shell]}
         out.update({k: float(getattr(self, k)) for k in keys})
         return out
@@ -366,25 +379,34 @@ class CrossCheck:
         return max(c.shell_error for c in self.cases.values())
 
     @property
+    def load_sensitivity(self) -> float:
+        """Largest :attr:`LoadCaseCheck.load_sensitivity` over the load cases."""
+        return max(c.load_sensitivity for c in self.cases.values())
+
+    @property
     def verdict(self) -> str:
-        """One line: how close the bar-and-hinge stiffness is, and how converged the shell."""
+        """One line: how close the bar-and-hinge stiffness is, how converged the shell, how load-sensitive."""
         worst = max(self.cases.values(), key=lambda c: abs(c.stiffness_ratio - 1.0))
         side = "stiffer" if worst.stiffness_ratio > 1 else "softer"
-        return (f"the bar-and-hinge response is within {100 * self.gap:.3g} % of the continuum "
+        line = (f"the bar-and-hinge response is within {100 * self.gap:.3g} % of the continuum "
                 f"(worst: {worst.name!r}, {side}, k_bh/k_shell = {worst.stiffness_ratio:.4g}); "
                 f"the continuum itself is converged to {100 * self.shell_error:.2g} %")
+        if self.load_sensitivity > max(self.shell_error, 0.05):
+            line += (f"; but how the nodal loads are spread changes the continuum's compliance by "
+                     f"{100 * self.load_sensitivity:.3g} %, so the gap measures the load model as much as the sheet")
+        return line
 
     def summary(self) -> str:
         """A table of every load case and the verdict."""
         lines = [f"cross-check: {self.n_nodes} nodes, {self.n_facets} facets; shell levels "
                  f"{self.levels} ({', '.join(map(str, self.shell_facets))} facets), {self.wall_time:.1f} s",
                  f"{'case':<18s} {'k_bh/k_sh':>10s} {'stress-free':>11s} {'shell err':>10s} {'order':>6s} "
-                 f"{'du':>8s} {'dR':>8s} {'deps':>8s} {'dtheta':>8s}"]
+                 f"{'du':>8s} {'dR':>8s} {'deps':>8s} {'dtheta':>8s} {'load':>8s}"]
         for c in self.cases.values():
             lines.append(f"{c.name:<18s} {c.stiffness_ratio:>10.4g} {c.stiffness_ratio_stress_free:>11.4g} "
                          f"{c.shell_error:>10.2g} {c.observed_order:>6.2f} {c.displacement_difference:>8.3g} "
                          f"{c.reaction_difference:>8.3g} {c.strain_difference:>8.3g} "
-                         f"{c.crease_rotation_difference:>8.3g}")
+                         f"{c.crease_rotation_difference:>8.3g} {c.load_sensitivity:>8.3g}")
         lines.append(self.verdict)
         return "\n".join(lines)
 
@@ -802,9 +824,15 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
         spread = _Spread(X, T, ref, bpairs, edges[fold_e])
         fine_crease = ref.chain_edges(edges[fold_e])
         fine_loads = {name: spread.loads(f) for name, f in cases.items()}
+        # the same cases spread by one rule for the whole force (crease-first, boundary-first)
+        for name, f in cases.items():
+            for rule, S_rule in (("crease", spread.S_normal), ("boundary", spread.S_along)):
+                fine_loads[name, rule] = np.asarray(S_rule.T @ f)
         solved = _solve_shell(shell, fine_loads, fixed, f"facet shell, level {s} ({shell.n_facets} facets)")
         for name, f in cases.items():
             ff, res = fine_loads[name], solved[name]
+            alternatives = [float(np.sum(fine_loads[name, rule] * solved[name, rule].displacements))
+                            for rule in ("crease", "boundary")]
             ubar = spread.mean(res.displacements)
             Rc = np.asarray(P.T @ res.reactions)
             # membrane strain averaged onto the coarse triangles, in the coarse frames
@@ -815,7 +843,7 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
             # hinge rotation jump along each coarse crease, length-weighted
             jump = _crease_jumps(shell, res.rotations, fine_crease, s)
             shell_out[name].append({"c": float(np.sum(ff * res.displacements)), "ubar": ubar, "R": Rc,
-                                    "eps": eps_c, "dtheta": jump})
+                                    "eps": eps_c, "dtheta": jump, "alternatives": alternatives})
 
     # ---- compare
     h = [1.0 / s for s in levels]
@@ -843,6 +871,7 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
             reaction_difference=float(np.linalg.norm(Rb - Rs) / fn),
             strain_difference=_rel(eps_bh, fine["eps"], coarse_area),
             crease_rotation_difference=_rel(b["dtheta"], fine["dtheta"], crease_len) if fold_e.size else math.nan,
+            load_sensitivity=(max(cs[-1], *fine["alternatives"]) - min(cs[-1], *fine["alternatives"])) / abs(cs[-1]),
             displacement_bh=b["u"], displacement_shell=fine["ubar"],
             crease_rotation_bh=b["dtheta"], crease_rotation_shell=fine["dtheta"],
             reaction_bh=b["R"], reaction_shell=np.where(held, fine["R"], 0.0),

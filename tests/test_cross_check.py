@@ -278,3 +278,22 @@ def test_check_command_refuses_a_percent_out_of_range(capsys):
     assert "did you mean 0.6" in capsys.readouterr().err
     assert main(["check", "no-such-pattern.svg", "--percent", "0.5", "--load", "bend-x"]) == 2
     assert "no such file" in capsys.readouterr().err
+
+
+def test_load_sensitivity_vanishes_without_creases_and_flags_a_zig_zag_tip_load():
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01, crease_length_scale=1.0)
+    mesh = bh.triangulate(bh.patterns.flat_sheet("right", 4))
+    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.0)
+    f, sup = cc.natural_load_case(mesh, mesh.vertices_3d, "stretch-x", 1e-3)
+    flat = cc.cross_check(scene, {"s": f}, supports=sup, levels=(1, 2))
+    # no crease: every spreading rule is the boundary's
+    assert flat.cases["s"].load_sensitivity < 1e-12
+    assert "spread" not in flat.verdict
+    # a folded Miura pulled at the tips of its zig-zag edges: the response depends on the load model
+    scene = bh.Scene(bh.triangulate(bh.patterns.miura(2, 2, 1.0, 1.0, np.radians(60))), stiffness=paper,
+                     terms=TERMS, percent=0.5)
+    result = bh.fold(scene)
+    f, sup = cc.natural_load_case(scene.mesh, result.positions, "stretch-y", 1e-3)
+    check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
+    assert check.cases["s"].load_sensitivity > 0.1
+    assert "how the nodal loads are spread changes" in check.verdict
