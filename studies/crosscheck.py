@@ -884,8 +884,8 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
 # --------------------------------------------------------- natural load cases
 #: Load cases :func:`natural_load_case` builds, with what each does.
 LOAD_CASES = {
-    "stretch-x": "pull the max-x side along +x, the min-x side held in x",
-    "stretch-y": "pull the max-y side along +y, the min-y side held in y",
+    "stretch-x": "pull the max-x side along +x, the min-x side held in x, a guide (y, z held) mid pulled side",
+    "stretch-y": "pull the max-y side along +y, the min-y side held in y, a guide (x, z held) mid pulled side",
     "bend-x": "three-point bending along x: both x sides held in z, the nodes nearest mid-x pushed -z",
     "bend-y": "three-point bending along y: both y sides held in z, the nodes nearest mid-y pushed -z",
     "compress-z": "push the top (max-z) nodes along -z, the bottom (min-z) nodes held in z",
@@ -956,7 +956,10 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     if name.startswith("stretch"):
         lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
         f[hi, axis] = force / hi.size
-        supports = [(int(i), comp) for i in lo]
+        # a guide at the middle of the pulled side, free along the pull: it takes the moments of the
+        # pull about the held side when the two sides of a folded sheet are offset from each other
+        guide = hi[np.argmin(np.linalg.norm(X[hi] - X[hi].mean(axis=0), axis=1))]
+        supports = [(int(i), comp) for i in lo] + [(int(guide), k) for k in "xyz" if k != comp]
     elif name.startswith("bend"):
         lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
         mid_value = 0.5 * (Q[:, axis].min() + Q[:, axis].max())
@@ -981,6 +984,10 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     if lo.size == 0 or hi.size == 0 or np.intersect1d(lo, hi).size:
         raise SceneError(f"load case {name!r}: the two sides of the sheet along {comp} are not distinct "
                          "node sets; pick another case")
+    if name[:-2] in ("stretch", "bend") and min(lo.size, hi.size) < 2:
+        raise SceneError(f"load case {name!r}: a side of the sheet along {comp} is a single node (a corner of "
+                         "a sheet whose edges are not along the axes); a side needs an edge: pick another case "
+                         "or pass your own loads and supports to cross_check")
     return f, supports
 
 

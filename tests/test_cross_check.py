@@ -253,7 +253,10 @@ def test_natural_load_cases_carry_the_force_on_the_named_sides():
     f, sup = cc.natural_load_case(mesh, X, "stretch-x", 2.0)
     right = np.isclose(X[:, 0], 1.0)
     assert f[:, 0].sum() == pytest.approx(2.0) and np.all(f[~right] == 0) and np.all(f[right, 0] > 0)
-    assert sorted(i for i, _ in sup) == sorted(np.flatnonzero(np.isclose(X[:, 0], 0.0)).tolist())
+    held_x = sorted(i for i, c in sup if c == "x")
+    assert held_x == sorted(np.flatnonzero(np.isclose(X[:, 0], 0.0)).tolist())
+    guide = [(i, c) for i, c in sup if c != "x"]
+    assert len(guide) == 2 and guide[0][0] == guide[1][0] and right[guide[0][0]]
     f, sup = cc.natural_load_case(mesh, X, "bend-y", 1.0)
     assert f[:, 2].sum() == pytest.approx(-1.0)
     assert np.allclose(X[f[:, 2] != 0, 1], 0.5) and {c for _, c in sup} == {"z"}
@@ -297,3 +300,10 @@ def test_load_sensitivity_vanishes_without_creases_and_flags_a_zig_zag_tip_load(
     check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
     assert check.cases["s"].load_sensitivity > 0.1
     assert "how the nodal loads are spread changes" in check.verdict
+
+
+def test_natural_load_case_refuses_a_corner_as_a_side():
+    thin = CreasePattern(np.array([[0.0, 0.0], [10.0, 0.5], [0.0, 1.0]]), [(0, 1), (1, 2), (2, 0)], ["B"] * 3,
+                         np.zeros(3), [[0, 1, 2]]).validate()
+    with pytest.raises(bh.SceneError, match="single node"):
+        cc.natural_load_case(thin, thin.vertices_3d, "stretch-x")
