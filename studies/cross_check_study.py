@@ -24,6 +24,13 @@ compliance ``P L^3 / (48 D W) + P L^2 / (16 k W)`` and crease rotation
 rotation too (statically determinate), and its plate-bending gap is a
 limitation.
 
+Each gap comes with the shell's own Richardson error and its load
+sensitivity (the change of the shell's compliance over three ways of
+spreading each bar-and-hinge nodal force near its node).  Where the latter
+is of the gap's size, as for the Miura sheet pulled at the tips of its
+zig-zag edges (quick run: k_bh / k_shell about 19, load sensitivity 1.2),
+the gap measures the load model as much as the sheet.
+
 Claim kinds: every bar-and-hinge/shell gap is a limitation (reported with
 its figure, never a pass); the shell's own convergence and the closed-form
 anchor are accuracy claims; the time of one check on a sheet of a few
