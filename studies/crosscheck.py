@@ -800,23 +800,19 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
     # ---- shell at every level
     shell_out = {name: [] for name in cases}
     facets, dofs = [], []
-    coarse_frames = None
+    # the bar-and-hinge mesh as a shell without creases: frames, areas, CST strains of u_bh
+    probe = FacetShell(X, T, material)
+    coarse_frames, coarse_area = probe.frames, probe.area
     for s in levels:
         ref = refine(X, T, s)
         Xf, Tf, P = ref.vertices, ref.triangles, ref.prolongation
         fine_hinges = ref.chain_edges(edges[hinge_e])
         shell = FacetShell(Xf, Tf, material, crease_edges=fine_hinges if fine_hinges.size else None,
                            crease_mode="hinged", crease_stiffness=np.repeat(hinge_k, s), isometry_tol=None)
-        if coarse_frames is None:
-            coarse_frames = shell.frames if s == 1 else FacetShell(X, T, material).frames
-            coarse_area = 0.5 * np.linalg.norm(np.cross(X[T[:, 1]] - X[T[:, 0]], X[T[:, 2]] - X[T[:, 0]]),
-                                               axis=1)
-            probe = FacetShell(X, T, material) if s != 1 else shell
         facets.append(int(Tf.shape[0]))
         dofs.append(int(shell.n_dofs))
         # supports: a fine node is held where every coarse node of its hat support holds it
-        Pc = P.tocsr()
-        nz = Pc.copy()
+        nz = P.tocsr(copy=True)
         nz.data[:] = 1.0
         count = np.asarray(nz.sum(axis=1)).ravel()
         fixed = np.stack([np.asarray(nz @ held[:, c].astype(float)).ravel() >= count - 0.5
@@ -857,7 +853,6 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
             order, c_inf, err = math.nan, cs[-1], abs(cs[-1] - cs[-2]) / abs(cs[-1])
         fine = sh[-1]
         eps_bh = probe.result(probe.dof_vector(b["u"])).membrane_strain
-        eps_bh = _strain_in_frames(eps_bh, probe.frames, coarse_frames)
         Rb = b["R"][held]
         Rs = fine["R"][held]
         fn = float(np.linalg.norm(f))
