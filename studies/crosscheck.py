@@ -92,7 +92,7 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["CrossCheck", "LOAD_CASES", "LoadCaseCheck", "RefinedMesh", "cross_check", "natural_load_case",
-           "refine", "richardson"]
+           "refine", "richardson", "stress_free_hessian"]
 
 
 # ------------------------------------------------------------------ refinement
@@ -556,6 +556,33 @@ def _strain_in_frames(strain, frames_from, frames_to):
     return np.stack([Et[:, 0, 0], Et[:, 1, 1], 2.0 * Et[:, 0, 1]], axis=1)
 
 
+def stress_free_hessian(model, x):
+    """Hessian of a `barhinge.Model` at ``x`` without its initial-stress terms.
+
+    Bars at rest at their current lengths and hinges at rest at their
+    current angles: the material stiffness of the state (for linear terms
+    the Gauss-Newton part ``sum_e k_e g_e g_e^T``), which a rigid motion of
+    the folded state does not load.  The model is left as it was.
+
+    Parameters
+    ----------
+    model : barhinge.Model
+    x : ndarray, shape (n, 3)
+        Positions (model units).
+
+    Returns
+    -------
+    scipy.sparse.csr_matrix, shape (3n, 3n)
+    """
+    saved = (model.bar_rest.copy(), model.hinge_target.copy())
+    try:
+        model.bar_rest[:] = np.linalg.norm(x[model.bars[:, 1]] - x[model.bars[:, 0]], axis=1)
+        model.hinge_target[:] = model.fold_angles(x)
+        return sp.csr_matrix(model.hessian(x))
+    finally:
+        model.bar_rest[:], model.hinge_target[:] = saved
+
+
 def _crease_jumps(shell, rotations, fine_crease, s):
     """Mean hinge rotation jump ``phi_0 - phi_1`` (rad) along each coarse crease.
 
@@ -730,11 +757,7 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
     x = model.from_pattern_units(X)
     model.track(x)
     K = sp.csr_matrix(model.hessian(x))
-    saved = (model.bar_rest.copy(), model.hinge_target.copy())
-    model.bar_rest[:] = np.linalg.norm(x[model.bars[:, 1]] - x[model.bars[:, 0]], axis=1)
-    model.hinge_target[:] = model.fold_angles(x)
-    K0 = sp.csr_matrix(model.hessian(x))  # initial stresses removed
-    model.bar_rest[:], model.hinge_target[:] = saved
+    K0 = stress_free_hessian(model, x)
     user = np.asarray(model.fixed_dofs, bool).reshape(n, 3)
     comps = components_of(n, model.bars) if len(model.bars) else None
     auto = minimal_supports(x, user, comps)

@@ -307,3 +307,33 @@ def test_natural_load_case_refuses_a_corner_as_a_side():
                          np.zeros(3), [[0, 1, 2]]).validate()
     with pytest.raises(bh.SceneError, match="single node"):
         cc.natural_load_case(thin, thin.vertices_3d, "stretch-x")
+
+
+def test_rigid_motions_load_neither_model(miura):
+    """Both stiffnesses cross_check solves annihilate the six rigid motions of the folded state."""
+    from barhinge.solvers.rigid import rigid_modes
+    from fem_reference.shell import FacetShell, ShellMaterial
+
+    scene, result, _, _, _ = miura
+    model = bh.Model(scene)
+    x = model.from_pattern_units(result.positions)
+    model.track(x)
+    before = (model.bar_rest.copy(), model.hinge_target.copy())
+    K0 = cc.stress_free_hessian(model, x)
+    modes = rigid_modes(x)  # (3n, 6)
+    scale = abs(K0).max() * np.abs(modes).max()
+    assert np.abs(K0 @ modes).max() < 1e-9 * scale
+    # the model is left as it was
+    np.testing.assert_array_equal(model.bar_rest, before[0])
+    np.testing.assert_array_equal(model.hinge_target, before[1])
+    # the refined shell with hinged creases: rigid motions give zero force and zero strain
+    ref = cc.refine(result.positions, np.asarray(scene.mesh.faces), 3)
+    creases = ref.chain_edges(scene.mesh.edges[np.isin(scene.mesh.assignments, ["M", "V"])])
+    shell = FacetShell(ref.vertices, ref.triangles, ShellMaterial(1e3, 0.3, 0.01), crease_edges=creases,
+                       crease_mode="hinged", crease_stiffness=0.5, isometry_tol=None)
+    Ks = shell.stiffness()
+    for k in range(6):
+        u = shell.rigid_motion(np.eye(6)[k, :3], np.eye(6)[k, 3:], centre=ref.vertices.mean(axis=0))
+        assert np.abs(Ks @ u).max() < 1e-9 * abs(Ks).max() * np.abs(u).max()
+        res = shell.result(u)
+        assert res.energy < 1e-18 * abs(Ks).max() * np.abs(u).max() ** 2 * shell.n_dofs
