@@ -214,6 +214,10 @@ def refine(vertices, triangles, s: int) -> RefinedMesh:
     return RefinedMesh(P @ X, Tf, parent, P, chains)
 
 
+#: Smallest observed order :func:`richardson` extrapolates with (slower: not in the asymptotic range).
+MIN_ORDER = 0.5
+
+
 def richardson(h, c):
     """Observed order and extrapolated value from three geometrically refined levels.
 
@@ -230,10 +234,13 @@ def richardson(h, c):
         ``p = ln((c1 - c2) / (c2 - c3)) / ln r``; NaN when the differences
         change sign or do not shrink (not in the asymptotic range).
     extrapolated : float
-        ``c3 + (c3 - c2) / (r^p - 1)``; ``c3`` when the order is NaN.
+        ``c3 + (c3 - c2) / (r^p - 1)`` for ``p >= MIN_ORDER``; else ``c3``
+        (below it the extrapolation amplifies the last difference by
+        ``1 / (r^p - 1)`` and can even change sign).
     error : float
         Relative error estimate of the finest value, ``|c3 - c_inf| / |c_inf|``;
-        without an order, ``|c3 - c2| / |c3|`` (no better bound is known).
+        without a reliable order, ``|c3 - c2| / |c3|``, which underestimates
+        the error of a slowly converging sequence.
     """
     h = np.asarray(h, dtype=float)
     c = np.asarray(c, dtype=float)
@@ -245,6 +252,8 @@ def richardson(h, c):
     if q <= 1.0:
         return math.nan, float(c[2]), float(abs(d2) / abs(c[2]))
     p = math.log(q) / math.log(r)
+    if p < MIN_ORDER:
+        return p, float(c[2]), float(abs(d2) / abs(c[2]))
     ext = c[2] + (c[2] - c[1]) / (r**p - 1.0)
     return p, float(ext), float(abs(c[2] - ext) / abs(ext))
 

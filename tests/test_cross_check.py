@@ -111,6 +111,10 @@ def test_richardson_recovers_a_synthetic_sequence():
     # oscillating differences: no order, the last difference as the error
     order, ext, err = cc.richardson(h, [1.0, 1.2, 1.1])
     assert math.isnan(order) and ext == 1.1 and err == pytest.approx(0.1 / 1.1)
+    # a very slow sequence (order 0.25 < MIN_ORDER) is not extrapolated
+    c = [1 + x**0.25 for x in h]
+    order, ext, err = cc.richardson(h, c)
+    assert order == pytest.approx(0.25) and ext == c[2] and err == pytest.approx((c[1] - c[2]) / c[2])
 
 
 def test_reordered_shell_solve_equals_facetshell_solve():
