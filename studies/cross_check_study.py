@@ -14,10 +14,11 @@ fold-hinge stiffness per length ``D / L*``:
   compression along x (the sheet's natural mode: the waterbombs close) and
   three-point bending.  Every edge of its triangles is a crease, so every
   shell facet is hinged on all sides; there the shell converges slowly
-  (measured on the full levels 2, 4, 8: observed orders 0.05 and 0.37,
-  error estimates 65 % and 23 %), presumably from the vertices where hinged
-  creases meet, and its convergence claims fail: the reference, not the
-  bar-and-hinge model, is the open question on that pattern.
+  (measured on the full levels 2, 4, 8: observed orders 0.05 and 0.37, the
+  compliance still changing by about 7 % and 16 % per refinement),
+  presumably from the vertices where hinged creases meet, and its
+  convergence claims are expected to fail: on that pattern the reference,
+  not the bar-and-hinge model, is the open question.
 * **Kresling cell** (``barhinge.patterns.kresling``, the deployed tube as a
   stress-free rest state; the seam of the flat pattern stays a cut in both
   models): axial compression and twist about the axis.
