@@ -35,9 +35,10 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 import scipy.sparse as sp
-from scipy.sparse.linalg import eigsh, splu
+from scipy.sparse.linalg import eigsh
 
 from ..errors import SceneError, SolverDidNotConvergeError
+from .factorization import Cholesky
 from .rigid import check_balanced, components_of, minimal_supports, rigid_modes
 
 #: Largest number of free DOFs for which dense eigen-solvers are used.
@@ -94,6 +95,7 @@ class StaticProblem:
         self.t = 1.0
         self.force_scale = self._force_scale()
         self.auto_fixed = np.zeros((self.n, 3), bool)
+        self._reduce_cache = None
         #: body label per node: a sheet cut into pieces is supported piece by piece
         self.components = _components(model)
         if auto_supports:
@@ -178,9 +180,42 @@ class StaticProblem:
         return sp.csr_matrix(self.model.hessian(x))
 
     def reduced_hessian(self, x: np.ndarray) -> sp.csc_matrix:
-        """Hessian restricted to the free DOFs, CSC."""
+        """Hessian restricted to the free DOFs, CSC (m, m) with sorted int32 indices.
+
+        The model's Hessian has a fixed CSR pattern (`barhinge.terms.assembly`)
+        and is symmetric, so its free block's CSR arrays are also its CSC
+        arrays.  Which entries of the full matrix's data make up the block is
+        computed once per (pattern, supports) and each call gathers them
+        (one indexed copy instead of two sparse slicings and a conversion).
+        """
         k = self.hessian(x)
-        return k[self.free][:, self.free].tocsc()
+        cache = self._reduce_cache
+        if cache is None or not (np.array_equal(cache[0], self.free)
+                                 and cache[1].shape == k.indptr.shape
+                                 and cache[2].shape == k.indices.shape
+                                 and np.array_equal(cache[1], k.indptr)
+                                 and np.array_equal(cache[2], k.indices)):
+            cache = self._reduce_cache = self._reduction(k)
+        _, _, _, gather, indices, indptr = cache
+        m = self.free.size
+        kr = sp.csc_matrix((k.data[gather], indices, indptr), shape=(m, m))
+        kr.has_sorted_indices = True
+        return kr
+
+    def _reduction(self, k: sp.csr_matrix):
+        """(free, indptr, indices, gather, block indices, block indptr) of the free block of ``k``."""
+        pos = sp.csr_matrix((np.arange(1, k.nnz + 1, dtype=np.int64), k.indices, k.indptr),
+                            shape=k.shape)
+        block = pos[self.free][:, self.free].tocsr()
+        block.sort_indices()
+        ones = sp.csr_matrix((np.ones(block.nnz), block.indices, block.indptr), shape=block.shape)
+        if (ones != ones.T).nnz:  # only where a model breaks the Model contract
+            raise SceneError(
+                f"{getattr(self.model, 'source', 'scene')}: the model's Hessian has an "
+                "unsymmetric sparsity pattern; the static solvers need a symmetric Hessian"
+            )
+        return (self.free.copy(), k.indptr.copy(), k.indices.copy(), block.data - 1,
+                block.indices.astype(np.int32), block.indptr.astype(np.int32))
 
     # ------------------------------------------------------------- residual
     def _force_scale(self) -> float:
@@ -244,73 +279,94 @@ class StaticProblem:
 
 
 # ---------------------------------------------------------------- factorisation
-def factor_spd(k: sp.spmatrix):
-    """Sparse LDL-type factorisation that also reports positive definiteness.
+def factor_spd(k: sp.spmatrix, factor: Cholesky | None = None):
+    """Sparse Cholesky factorisation that also reports positive definiteness.
 
-    SuperLU in symmetric mode with no threshold pivoting computes
-    ``P^T K P = L U`` with ``U = D L^T`` when no off-diagonal pivot is needed, so
-    by Sylvester's law of inertia ``K`` is positive definite iff every pivot
-    ``U_ii`` is positive.
+    Supernodal ``K = L L^T`` (:class:`~barhinge.solvers.factorization.Cholesky`,
+    CHOLMOD); it exists exactly when ``K`` is (numerically) positive
+    definite, and stops at the first non-positive pivot otherwise.
+
+    Parameters
+    ----------
+    k : sparse matrix, shape (m, m)
+        Symmetric; its lower triangle is read.
+    factor : Cholesky, optional
+        A factorisation object to reuse (its symbolic analysis is kept while
+        the pattern of ``k`` stays the same); default a new one.
 
     Returns
     -------
-    lu : scipy.sparse.linalg.SuperLU or None
-        None when the matrix is singular.
+    factor : Cholesky or None
+        The factorisation (with ``solve``), None when ``K`` is not positive
+        definite.
     n_negative : int
-        Number of non-positive pivots (a lower bound on the negative/zero
-        eigenvalues when off-diagonal pivoting happened; exact otherwise).
+        0 when ``K`` is positive definite, else 1 (at least one non-positive
+        pivot: the factorisation stops at the first).
     """
-    try:
-        lu = splu(sp.csc_matrix(k), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                  options=dict(SymmetricMode=True))
-    except RuntimeError:
-        return None, -1
-    d = lu.U.diagonal()
-    if not np.all(np.isfinite(d)):
-        return None, -1
-    n_neg = int(np.count_nonzero(d <= 0.0))
-    if n_neg == 0 and not np.array_equal(lu.perm_r, lu.perm_c):
-        n_neg = 1  # pivoting happened: inertia unknown, treat as not definite
-    return lu, n_neg
+    chol = Cholesky() if factor is None else factor
+    if not np.all(np.isfinite(k.data)):
+        return None, 1
+    return (chol, 0) if chol.factor(k) else (None, 1)
 
 
 def shifted_factor(k: sp.spmatrix, tau_hint: float = 0.0, beta: float = 1e-8,
-                   max_tries: int = 60):
+                   max_tries: int = 60, factor: Cholesky | None = None):
     """Factor ``K + tau D`` with the smallest tried ``tau >= 0`` that is definite.
 
     ``D = diag(|K_ii|)`` (floored at 1e-12 of its largest entry; the identity
     when the diagonal vanishes), so the shift is
     scale invariant: a Levenberg-type modification (Nocedal & Wright, Numerical
     Optimization, 2nd ed., Alg. 3.3, with a diagonal scaling).  ``tau = 0`` is
-    tried first; then ``max(beta, tau_hint / 10)`` growing fourfold.
+    tried first; then ``max(beta, tau_hint / 10)`` growing fourfold.  A failed
+    try stops at its first non-positive pivot (`factor_spd`), so it costs
+    less than a full factorisation.
+
+    Parameters
+    ----------
+    k : sparse matrix, shape (m, m)
+        Symmetric.
+    tau_hint : float
+        The shift that worked last time (the search starts at a tenth of it).
+    beta : float
+        Smallest non-zero shift tried.
+    max_tries : int
+        Shifts tried before giving up.
+    factor : Cholesky, optional
+        Factorisation object to reuse across calls (symbolic analysis kept);
+        default a new one.
 
     Returns
     -------
-    lu : SuperLU
-        Factorisation of the shifted matrix.
+    lu : Cholesky
+        Factorisation of the shifted matrix (``lu.solve(b)``).
     tau : float
         The shift used.
     definite : bool
         Whether ``K`` itself (``tau = 0``) was positive definite.
     """
     k = sp.csc_matrix(k)
-    lu, n_neg = factor_spd(k)
-    if lu is not None and n_neg == 0:
-        return lu, 0.0, True
-    d = np.abs(k.diagonal())
+    chol = Cholesky() if factor is None else factor
+    if not np.all(np.isfinite(k.data)):
+        raise SolverDidNotConvergeError(
+            "the tangent stiffness has a NaN or infinite entry; check the pattern for "
+            "collapsed triangles"
+        )
+    if chol.factor(k):
+        return chol, 0.0, True
+    diag = k.diagonal()
+    d = np.abs(diag)
     dmax = float(d.max()) if d.size else 0.0
     d = np.maximum(d, 1e-12 * dmax) if dmax > 0.0 else np.ones_like(d)
-    dmat = sp.diags(d, format="csc")
+    shifted = k.copy()
     tau = max(beta, tau_hint / 10.0)
     for _ in range(max_tries):
-        lu, n_neg = factor_spd(k + tau * dmat)
-        if lu is not None and n_neg == 0:
-            return lu, tau, False
+        shifted.setdiag(diag + tau * d)
+        if chol.factor(shifted):
+            return chol, tau, False
         tau *= 4.0
     raise SolverDidNotConvergeError(
         f"the tangent stiffness could not be made positive definite (shift {tau:.3g} x diagonal); "
-        "the model has a NaN or a huge negative stiffness: check the pattern for "
-        "collapsed triangles"
+        "the model has a huge negative stiffness: check the pattern for collapsed triangles"
     )
 
 

@@ -8,8 +8,10 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
 
 * **Corrector** (one ``t``): modified Newton.  The free-DOF Hessian ``K`` is
   factorised as ``K + tau D`` with the smallest tried shift ``tau >= 0`` that is
-  positive definite (``D = diag|K|``; inertia from a symmetric-mode SuperLU
-  factorisation, :func:`~barhinge.solvers.linear.shifted_factor`), so every step
+  positive definite (``D = diag|K|``; a supernodal Cholesky factorisation exists
+  exactly then, :func:`~barhinge.solvers.linear.shifted_factor`, its symbolic
+  analysis reused across the run: :mod:`~barhinge.solvers.factorization`; the
+  search starts at a tenth of the last shift that was needed), so every step
   is a descent direction even where ``K`` is indefinite; at a stable
   equilibrium ``tau = 0`` and convergence is quadratic.  Steps are capped to a
   largest nodal displacement of ``max_step`` times the sheet radius, then an
@@ -70,10 +72,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg
-from scipy.sparse.linalg import ArpackNoConvergence, eigsh
+from scipy.sparse.linalg import ArpackNoConvergence, LinearOperator, eigsh
 
 from .. import options
 from ..errors import SceneError, SolverDidNotConvergeError
+from .factorization import Cholesky
 from .linear import SolverClock, StaticProblem, shifted_factor
 from .rigid import check_balanced
 
@@ -128,28 +131,38 @@ def _radius(x: np.ndarray) -> float:
 LANCZOS_MAXITER = 300
 
 
-def _lowest_mode(k, tau: float):
+def _lowest_mode(k, tau: float, chol: Cholesky | None = None):
     """Lowest eigenpair of a sparse symmetric ``K`` with ``K + tau diag|K|`` definite.
 
     The lowest eigenvalue is then above ``sigma = -1.01 tau max|K_ii|``, so
-    shift-invert Lanczos about ``sigma`` finds it first.
+    shift-invert Lanczos about ``sigma`` finds it first; ``K - sigma I`` is
+    positive definite, so its inverse is applied by a Cholesky factorisation
+    (``chol``, whose symbolic analysis of ``K``'s pattern is reused).
     """
     if k.shape[0] <= 200:
         vals, vecs = scipy.linalg.eigh(k.toarray(), subset_by_index=(0, 0))
         return float(vals[0]), vecs[:, 0]
     sigma = -1.01 * tau * float(np.abs(k.diagonal()).max())
+    chol = Cholesky() if chol is None else chol
+    if not chol.factor(k, shift=-sigma):
+        raise SolverDidNotConvergeError(
+            f"Newton: K - sigma I ({k.shape[0]} unknowns, sigma = {sigma:.3g}) is not positive "
+            "definite although K + tau diag|K| is; the tangent stiffness has non-finite or "
+            "wildly scaled entries"
+        )
+    opinv = LinearOperator(k.shape, matvec=chol.solve, dtype=np.float64)
     # Lanczos restarts are bounded (each is a sparse triangular solve): ARPACK's
     # default of 10 n restarts, and 50 n on the retry, spent minutes on a
     # 6,000-unknown sheet (rose.svg) whose lowest eigenvalues cluster
     try:
-        vals, vecs = eigsh(k.tocsc(), k=1, sigma=sigma, which="LM", maxiter=LANCZOS_MAXITER)
+        vals, vecs = eigsh(k, k=1, sigma=sigma, which="LM", maxiter=LANCZOS_MAXITER, OPinv=opinv)
     except ArpackNoConvergence:
         # a cluster of (nearly) equal lowest eigenvalues, as many mechanisms
         # give, slows single-vector Lanczos; any vector of the cluster escapes
         # as well, so ask for a few with a wider Krylov space
         try:
-            vals, vecs = eigsh(k.tocsc(), k=4, sigma=sigma, which="LM", ncv=min(k.shape[0] - 1, 60),
-                               maxiter=2 * LANCZOS_MAXITER)
+            vals, vecs = eigsh(k, k=4, sigma=sigma, which="LM", ncv=min(k.shape[0] - 1, 60),
+                               maxiter=2 * LANCZOS_MAXITER, OPinv=opinv)
         except ArpackNoConvergence as exc:
             raise SolverDidNotConvergeError(
                 f"Newton: the lowest mode of an indefinite tangent stiffness ({k.shape[0]} unknowns) "
@@ -176,6 +189,10 @@ class _Newton:
         self.callback = callback
         self.clock = clock
         self.tau = 0.0
+        #: the last non-zero shift: where the next shift search starts (a tenth of it)
+        self.tau_seen = 0.0
+        #: one factorisation object for the run: its symbolic analysis is reused
+        self.chol = Cholesky()
         self.iterations = 0
         self.factorizations = 0
         self.history = []
@@ -190,11 +207,11 @@ class _Newton:
         """Leave an unstable equilibrium along negative curvature; None if stable."""
         prob = self.prob
         k = prob.reduced_hessian(x)
-        _, tau, definite = shifted_factor(k)
+        _, tau, definite = shifted_factor(k, self.tau_seen, factor=self.chol)
         self.factorizations += 1
         if definite:
             return None
-        lam, v = _lowest_mode(k, tau)
+        lam, v = _lowest_mode(k, tau, self.chol)
         if lam >= -1e-8 * float(np.abs(k.diagonal()).max()):
             return None
         d = np.zeros(3 * prob.n)
@@ -247,8 +264,10 @@ class _Newton:
                 break
             if not reuse:
                 k = prob.reduced_hessian(x)
-                lu, self.tau, definite = shifted_factor(k, self.tau)
+                lu, self.tau, definite = shifted_factor(k, self.tau_seen, factor=self.chol)
                 self.factorizations += 1
+                if self.tau > 0.0:
+                    self.tau_seen = self.tau
             gf = g.reshape(-1)[free]
             df = lu.solve(-gf)
             d = np.zeros(3 * prob.n)

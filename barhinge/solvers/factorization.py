@@ -1,0 +1,152 @@
+"""Sparse Cholesky of the static solvers' stiffness matrices, symbolic analysis reused.
+
+The free-DOF Hessian of a model has a sparsity pattern fixed by the topology
+(`barhinge.terms.assembly` sums every call into one cached CSR pattern) and by
+the supports, so the fill-reducing ordering and the symbolic factorisation are
+computed once per pattern and every Newton iteration pays only the numeric
+factorisation.  :class:`Cholesky` holds that analysis: a supernodal
+``P K P^T = L L^T`` by CHOLMOD (Chen, Davis, Hager & Rajamanickam 2008,
+"Algorithm 887: CHOLMOD, supernodal sparse Cholesky factorization and
+update/downdate", ACM TOMS 35(3), 22) with a nested-dissection ordering
+(METIS, Karypis & Kumar 1998, refined by CHOLMOD's ``nesdis``).  A matrix that
+is not positive definite is detected by the factorisation itself, which stops
+at the first non-positive pivot: for the modified-Newton shift search
+(`barhinge.solvers.linear.shifted_factor`) a failed try costs a fraction of a
+full factorisation.
+
+Choice by measurement
+---------------------
+Factorisation plus one solve, single thread, the minimum of 5-7 interleaved
+rounds in one process on the shared 2-core machine (load 5-7, so the absolute
+figures are inflated; the ratios are the point), on free-DOF Hessians of real
+patterns: the N5B8 Miura sheets of 10 x 10 and 20 x 20 cells at their Newton
+equilibria folded 30 % (2,517 and 9,837 free unknowns) and the 51 x 51 box
+pleat (BoxPleatPyramid.fold, 8,106 free unknowns) on the flat sheet at 60 %,
+where the tangent is indefinite:
+
+==================================  ==========  ==========  ==================
+candidate                           2,517       9,837       8,106 (indefinite)
+==================================  ==========  ==========  ==================
+SuperLU, MMD(A^T+A), symmetric      44.8 ms     181 ms      198 ms
+SuperLU, AMD order given, NATURAL   33.5 ms     141 ms      159 ms
+CHOLMOD supernodal, AMD             31.5 ms     97.9 ms     13.4 ms (fails)
+CHOLMOD supernodal, METIS           35.6 ms     51.5 ms     7.2 ms (fails)
+CHOLMOD supernodal, nesdis          11.9 ms     57.0 ms     1.9 ms (fails)
+CHOLMOD simplicial LDL^T, AMD       23.9 ms     213 ms      235 ms
+MKL Pardiso (pypardiso), SPD        13.0 ms     51.5 ms     1.7 ms (fails)
+MKL Pardiso, symmetric indefinite   12.9 ms     55.3 ms     51.1 ms
+CG + SuperLU ILU(1e-4)              112 ms      no conv.    no conv.
+MINRES + SuperLU ILU(1e-4)          1,305 ms    no conv.    (ILU unsymmetric)
+==================================  ==========  ==========  ==================
+
+With two threads (OpenBLAS, MKL) on the loaded machine, CHOLMOD stayed level
+and Pardiso was 2-6x slower.  The fill-reducing orderings compared by the
+flops of the factor (sum of squared column counts): nesdis 19M, 200M and
+103M; METIS 22M, 204M, 101M; AMD 21M, 261M, 117M.  CHOLMOD and Pardiso are
+level; CHOLMOD is chosen because it needs Debian's SuiteSparse and a small
+wrapper (scikit-sparse) where Pardiso needs MKL (about 1 GB installed, x86
+only), and because its LL^T tells positive definiteness exactly, with no
+pivoting that could hide a negative eigenvalue.  The iterative solves do not
+reach the Newton step's accuracy on these stiffness contrasts (bars 1e4 times
+stiffer than hinges): at 9,837 unknowns CG stopped at residual 2.4 after 2,000
+iterations.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from sksparse.cholmod import CholmodNotPositiveDefiniteError, analyze
+
+#: Fill-reducing ordering of the symbolic analysis (module doc: fewest flops).
+ORDERING = "nesdis"
+
+
+class Cholesky:
+    """``K = L L^T`` of symmetric matrices that share a sparsity pattern (module doc).
+
+    The symbolic analysis is redone only when the pattern of the matrix given
+    to :meth:`factor` differs from the last one's.  Only the lower triangle of
+    ``K`` is read.
+
+    Attributes
+    ----------
+    analyses : int
+        Symbolic analyses done (one per distinct pattern).
+    factorizations : int
+        Numeric factorisations tried, failed ones included.
+    """
+
+    def __init__(self):
+        self._symbolic = None
+        self._pattern = None
+        self._ok = False
+        self.analyses = 0
+        self.factorizations = 0
+
+    def _analyse(self, k: sp.csc_matrix) -> None:
+        p = self._pattern
+        if p is not None and p[0].shape == k.indptr.shape and p[1].shape == k.indices.shape \
+                and np.array_equal(p[0], k.indptr) and np.array_equal(p[1], k.indices):
+            return
+        self._symbolic = analyze(k, mode="supernodal", ordering_method=ORDERING)
+        self._pattern = (k.indptr.copy(), k.indices.copy())
+        self.analyses += 1
+
+    def factor(self, k, shift: float = 0.0) -> bool:
+        """Factor ``K + shift I``; whether it is positive definite.
+
+        Parameters
+        ----------
+        k : sparse matrix, shape (m, m)
+            Symmetric (its lower triangle is used), CSC with sorted int32
+            indices for speed (other formats are converted).
+        shift : float
+            Added to the diagonal.
+
+        Returns
+        -------
+        bool
+            True when the factorisation succeeded (``K + shift I`` numerically
+            positive definite); then :meth:`solve` may be used.
+        """
+        k = _csc(k)
+        self._analyse(k)
+        self.factorizations += 1
+        self._ok = False
+        try:
+            self._symbolic.cholesky_inplace(k, beta=float(shift))
+        except CholmodNotPositiveDefiniteError:
+            return False
+        self._ok = True
+        return True
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        """``x`` with ``(K + shift I) x = b`` for the last successful :meth:`factor`.
+
+        Parameters
+        ----------
+        b : ndarray, shape (m,) or (m, r)
+
+        Returns
+        -------
+        ndarray, the shape of ``b``
+        """
+        if not self._ok:
+            raise ValueError("Cholesky.solve: the last factorisation failed or none was done")
+        return self._symbolic(np.asarray(b, dtype=np.float64))
+
+
+def _csc(k) -> sp.csc_matrix:
+    """``k`` as CSC with sorted int32 indices (what CHOLMOD reads without converting)."""
+    if not sp.isspmatrix_csc(k):
+        k = sp.csc_matrix(k)
+    if k.indices.dtype != np.int32 or k.indptr.dtype != np.int32:
+        k = sp.csc_matrix((k.data, k.indices.astype(np.int32), k.indptr.astype(np.int32)),
+                          shape=k.shape)
+    if not k.has_sorted_indices:
+        k = k.sorted_indices()
+    return k
+
+
+__all__ = ["Cholesky", "ORDERING"]
