@@ -45,6 +45,14 @@ solver *reaches* an accuracy count, per scene, ``reached`` or the outcome that
 ended the run without reaching it (``converged_short``: met its own
 tolerance first), so the report says what stopped each run.
 
+The report also sets, beside the goals of issue 15, the speed-up of the
+fastest static solver (relax or Newton) to 1e-6 rad over the peer-preset
+explicit run on each scene (goal >= 100x) and Newton's time on the 51 x 51
+box pleat (goal < 3 s); where the explicit run does not reach 1e-6 rad in its
+budget the speed-up is bounded below by budget / static time.  They are
+figures, not claims: a timing on a shared machine is too noisy to pass or
+fail the study on.
+
 Outputs: per scene a Pareto plot (fold-angle error and residual against
 solver time, one curve per solver, with the lower envelope) and a table of the
 solver time to reach 1e-3, 1e-6 and 1e-9 rad.  Timings are single-threaded on
@@ -86,6 +94,14 @@ VARIANTS = {
 }
 
 THRESHOLDS = [1e-3, 1e-6, 1e-9]
+
+#: Goals of issue 15, reported beside the measured figures (not claims: timings on a shared
+#: machine are too noisy to pass or fail a study on): the best static solver reaches 1e-6 rad
+#: this many times sooner than the explicit solver with the peer preset, on every scene ...
+STATIC_SPEEDUP_GOAL = 100.0
+#: ... and Newton reaches it on the 51 x 51 box pleat within this many seconds.
+BOX_PLEAT_GOAL_S = 3.0
+STATIC_VARIANTS = ("relax", "newton")
 
 CONFIG = {
     "scenes": ["miura10", "flapping_bird", "huffman_waterbomb", "box_pleat_pyramid"],
@@ -274,7 +290,24 @@ def run(config: dict, map_points) -> dict:
         claims.append(tuned if speedups else tuned.not_checked(
             "on no scene did both explicit variants reach 1e-3 rad before their runs ended"))
     return {"runs": res, "time_to": table, "fastest": fastest, "tuned_speedup_1e-3": speedups,
-            "claims": claims}
+            "static_speedup_1e-6": static_speedups(table), "claims": claims}
+
+
+def static_speedups(table: dict) -> dict:
+    """Per scene: the fastest static variant to 1e-6 rad and its speed-up over the peer-preset explicit run.
+
+    ``{scene: {"static": name or None, "static_s": s or None, "explicit_s": s or None,
+    "speedup": explicit_s / static_s or None}}``; the speed-up is None where either did not
+    reach 1e-6 rad (then the explicit run's time budget bounds it from below, see the report).
+    """
+    out = {}
+    for scene, by in table.items():
+        cands = [(by[v]["1e-06"], v) for v in STATIC_VARIANTS if v in by and by[v]["1e-06"] is not None]
+        t_static, name = min(cands) if cands else (None, None)
+        t_exp = by.get("explicit_peer", {}).get("1e-06")
+        ratio = t_exp / t_static if t_static and t_exp is not None else None
+        out[scene] = {"static": name, "static_s": t_static, "explicit_s": t_exp, "speedup": ratio}
+    return out
 
 
 _STYLE = {"explicit_peer": ("C0", "explicit (peer)"), "explicit_tuned": ("C1", "explicit (tuned)"),
@@ -348,6 +381,23 @@ def report(doc: dict, out_dir: Path) -> None:
         elif x["time_to"]["1e-09"] is None and x["finished"] == "converged":
             notes.append(f"- {x['scene']}, {_STYLE[x['solver']][1]}: met its residual tolerance at a fold-angle "
                          f"error of {fmt(fin.get('fold_error'), 3)} rad (the tolerance is on forces, not angles).")
+    goals = ["| scene | best static to 1e-6 rad | its time (s) | explicit (peer) time (s) | speed-up | goal |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    budget = doc["config"]["max_time_s"]
+    for scene, g in r.get("static_speedup_1e-6", static_speedups(r["time_to"])).items():
+        if g["speedup"] is not None:
+            ratio = f"{fmt(g['speedup'], 3)}x"
+        elif g["static_s"] is not None:  # the explicit run did not get there within its budget
+            ratio = f"> {fmt(budget / g['static_s'], 3)}x (explicit not there in {fmt(budget)} s)"
+        else:
+            ratio = "-"
+        goal = f">= {fmt(STATIC_SPEEDUP_GOAL)}x"
+        if scene == "box_pleat_pyramid":
+            t_newton = r["time_to"][scene].get("newton", {}).get("1e-06")
+            goal += f"; Newton {fmt(t_newton, 3) if t_newton is not None else '-'} s (goal < {fmt(BOX_PLEAT_GOAL_S)} s)"
+        goals.append(f"| {scene} | {_STYLE[g['static']][1] if g['static'] else 'none'} | "
+                     f"{fmt(g['static_s'], 3) if g['static_s'] is not None else '-'} | "
+                     f"{fmt(g['explicit_s'], 3) if g['explicit_s'] is not None else '-'} | {ratio} | {goal} |")
     failed_refs = {x["scene"]: x["reference_failure"] for x in runs if x.get("reference_failure")}
     for scene, msg in failed_refs.items():
         notes.insert(0, f"- {scene}: the Newton reference failed ({msg[:300]}); its runs record time and "
@@ -359,7 +409,12 @@ def report(doc: dict, out_dir: Path) -> None:
         "solver time. '-' = not reached. Serial, single-threaded, on a machine shared with other jobs: "
         "timings are noisy, compare within a scene.\n\n"
         "## Time to fold-angle accuracy\n\n" + "\n".join(lines) + "\n\n"
-        "## Fastest solver\n\n" + "\n".join(fast) + "\n"
+        "## Fastest solver\n\n" + "\n".join(fast) + "\n\n"
+        "## Static against explicit, beside the goals of issue 15\n\n"
+        "Goals, not claims (timings on a shared machine): the best static solver reaches 1e-6 rad "
+        f"{fmt(STATIC_SPEEDUP_GOAL)}x sooner than the explicit solver with the peer preset on every scene, "
+        f"and Newton folds the 51 x 51 box pleat in under {fmt(BOX_PLEAT_GOAL_S)} s.\n\n"
+        + "\n".join(goals) + "\n"
         + ("\n## Notes\n\n" + "\n".join(notes) + "\n" if notes else "")
     )
     write_report_md(out_dir, doc, body, figures)
