@@ -25,7 +25,7 @@ directions as it folds).
     interpolation, ``x_peak = x_(n+1) - 3/2 dt v_(n+1/2) + dt^2/2 a_n``), velocities are zeroed,
     and the motion restarts.
 
-Default: kinetic-damping DR with ``mass_factor = 0.3`` (see :data:`DEFAULT_METHOD`).
+Default: kinetic-damping DR with ``mass_factor = 0.27`` (see :data:`DEFAULT_METHOD`).
 Measured by ``benchmarks/static.py`` and a parameter scan (issue 4, shared
 2-core machine, steps to a fold-angle error of 1e-6 rad against a 1e-12 Newton
 reference):
@@ -43,8 +43,26 @@ comparison that does not depend on the implementation.)
 DR needs fewer steps on both scenes, each step is cheaper (no power test, no
 velocity mixing, no step-size control), and it has no parameter besides the
 mass factor; FIRE with smaller masses (``mass_factor = 0.5``) did not
-converge on the bird without re-massing.  ``mass_factor = 0.3`` keeps a 20 %
-margin over the leapfrog stability limit 1/4 of the Gershgorin bound.
+converge on the bird without re-massing.
+
+The DR mass factor was then re-measured on the scenes of the speed_vs_error
+study at 60 % (issue 15; steps to a fold-angle error of 1e-6 rad against the
+Newton reference, re-massing every 2000 steps as by default):
+
+=====================  ======  ======  ======  ======
+mass_factor            0.26    0.27    0.30    0.40
+=====================  ======  ======  ======  ======
+Miura 10x10 @ 60 %     3640    3620    4840    4150
+flapping bird @ 60 %   1480    1270    1580    1710
+=====================  ======  ======  ======  ======
+
+(re-massing every 500 steps: 4130 and 1530 at 0.3, 3790 and 1470 at 0.26;
+on the 51 x 51 box pleat neither factor reached 1e-6 rad in 40 s, the
+residual reached 1.5e-2 at 0.3 and 3.7e-3 at 0.27; on Huffman's waterbomb both
+settle in another equilibrium).  ``mass_factor = 0.27`` takes 20-25 % fewer
+steps than 0.3 and keeps an 8 % margin over the leapfrog stability limit, 1/4
+of the Gershgorin bound (which bounds the largest eigenvalue from above, so the
+real margin is larger); 0.26 was no faster.
 On a `barhinge.Model` with linear terms the DR steps run in one numba loop
 (:func:`dr_steps`, the terms' own gradient kernels, no Python per step); any
 other model, and FIRE, use the NumPy loop, which takes the same DR steps.
@@ -258,7 +276,7 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
     max_steps : int
         Step budget; exceeding it raises.
     mass_factor : float, optional
-        Gershgorin mass multiplier (default 1.0 for FIRE, 0.3 for DR).
+        Gershgorin mass multiplier (default 1.0 for FIRE, 0.27 for DR: module doc).
     remass_every : int, optional
         Re-assemble the masses every this many steps, at the next restart
         (default 500 for FIRE, 2000 for DR: each costs a Hessian assembly).
@@ -298,7 +316,7 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
     if method not in ("fire", "dr"):
         raise OptionError(f"relax: method must be 'fire' or 'dr', not {method!r}")
     if mass_factor is None:
-        mass_factor = 1.0 if method == "fire" else 0.3
+        mass_factor = 1.0 if method == "fire" else 0.27
     if remass_every is None:
         remass_every = 500 if method == "fire" else 2000
     tol = options.real("relax", "tol", tol, 0.0, open_low=True)
