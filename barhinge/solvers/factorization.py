@@ -17,12 +17,12 @@ full factorisation.
 Choice by measurement
 ---------------------
 Factorisation plus one solve, single thread, the minimum of 5-7 interleaved
-rounds in one process on the shared 2-core machine (load 5-7, so the absolute
-figures are inflated; the ratios are the point), on free-DOF Hessians of real
-patterns: the N5B8 Miura sheets of 10 x 10 and 20 x 20 cells at their Newton
-equilibria folded 30 % (2,517 and 9,837 free unknowns) and the 51 x 51 box
-pleat (BoxPleatPyramid.fold, 8,106 free unknowns) on the flat sheet at 60 %,
-where the tangent is indefinite:
+rounds of wall time in one process on the shared 2-core machine (load 5-7,
+so the absolute figures are inflated; the ratios are the point), on free-DOF
+Hessians of real patterns: the N5B8 Miura sheets of 10 x 10 and 20 x 20 cells
+at their Newton equilibria folded 30 % (2,517 and 9,837 free unknowns) and
+the 51 x 51 box pleat (BoxPleatPyramid.fold, 8,106 free unknowns) on the flat
+sheet at 60 %, where the tangent is indefinite:
 
 ==================================  ==========  ==========  ==================
 candidate                           2,517       9,837       8,106 (indefinite)
@@ -39,17 +39,27 @@ CG + SuperLU ILU(1e-4)              112 ms      no conv.    no conv.
 MINRES + SuperLU ILU(1e-4)          1,305 ms    no conv.    (ILU unsymmetric)
 ==================================  ==========  ==========  ==================
 
-With two threads (OpenBLAS, MKL) on the loaded machine, CHOLMOD stayed level
-and Pardiso was 2-6x slower.  The fill-reducing orderings compared by the
-flops of the factor (sum of squared column counts): nesdis 19M, 200M and
-103M; METIS 22M, 204M, 101M; AMD 21M, 261M, 117M.  CHOLMOD and Pardiso are
-level; CHOLMOD is chosen because it needs Debian's SuiteSparse and a small
-wrapper (scikit-sparse) where Pardiso needs MKL (about 1 GB installed, x86
-only), and because its LL^T tells positive definiteness exactly, with no
-pivoting that could hide a negative eigenvalue.  The iterative solves do not
-reach the Newton step's accuracy on these stiffness contrasts (bars 1e4 times
-stiffer than hinges): at 9,837 unknowns CG stopped at residual 2.4 after 2,000
-iterations.
+Wall time on a loaded machine exaggerates the spread; the smallest CPU time
+(``time.process_time``) of 25 calls, numeric factorisation only, on the
+2,517-unknown matrix was 8.7-9.4 ms for CHOLMOD supernodal nesdis (8.7-10.4
+for the other orderings and simplicial) against 12.0-12.7 ms for SuperLU, and
+``benchmarks/newton_iteration.py`` measured 57 ms against 137 ms at 9,843
+unknowns: the gain grows with the size (1.4x at 2.5k, 2.4x at 10k).  With two
+threads (OpenBLAS, MKL) on the loaded machine CHOLMOD stayed level and
+Pardiso was 2-6x slower.  The fill-reducing orderings compared by the flops
+of the factor (sum of squared column counts): nesdis 19M, 200M and 103M;
+METIS 22M, 204M, 101M; AMD 21M, 261M, 117M.  CHOLMOD and Pardiso are level;
+CHOLMOD is chosen because it needs Debian's SuiteSparse and a small wrapper
+(scikit-sparse) where Pardiso needs MKL (about 1 GB installed, x86 only), and
+because its LL^T tells positive definiteness exactly, with no pivoting that
+could hide a negative eigenvalue; on the indefinite matrix it fails 100 times
+sooner than SuperLU completes, which makes the shift search cheap.  The
+iterative solves do not reach the Newton step's accuracy on these stiffness
+contrasts (bars 1e4 times stiffer than hinges): at 9,837 unknowns CG stopped
+at a relative residual of 2.4 after 2,000 iterations.  For the 72 unknowns of
+the flapping bird a CHOLMOD factorisation costs 0.03 ms, a dense LAPACK
+Cholesky 0.015 ms: below a few hundred unknowns an iteration's cost is
+Python, not the factorisation.
 """
 
 from __future__ import annotations
