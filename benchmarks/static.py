@@ -76,7 +76,9 @@ RUNS = {
 
 def measure(scene, repeat, check_every, max_time):
     """Fastest solver time to TARGET per run label (s), and each label's last row."""
-    ref = bh.fold(scene, solver="newton", tol=1e-12).positions
+    # the Result, not its positions: its fold angles keep the branches its run tracked (from
+    # positions alone a hinge that turned past pi would be measured 2 pi off)
+    ref = bh.fold(scene, solver="newton", tol=1e-12)
     best = {k: np.inf for k in RUNS}
     last = {}
     for _ in range(repeat):
@@ -166,11 +168,15 @@ def main(argv=None):
             print(f"{sname:18s} {label:13s} {t:10.4f} {row['iteration']:8d} "
                   f"{row['residual']:10.2e} {row['fold_error']:9.1e} {ratio:11.1f}x"
                   + ("" if why in ("target", "converged") else f"  ({why[:60]})"))
-        static = {k: v for k, v in best.items() if k != "explicit"}
-        fastest = min(static, key=static.get)
-        summary.append((sname, fastest, t_exp, static[fastest]))
+        static = {k: v for k, v in best.items() if k != "explicit" and np.isfinite(v)}
+        fastest = min(static, key=static.get) if static else None
+        summary.append((sname, fastest, t_exp, static.get(fastest, np.inf)))
     print()
     for sname, fastest, t_exp, t_static in summary:
+        if fastest is None:
+            print(f"{sname}: no static solver reached {TARGET:g} rad (MISSES the "
+                  f"{STATIC_SPEEDUP_GOAL:g}x goal)")
+            continue
         if np.isfinite(t_exp):
             ratio, bound = t_exp / t_static, ""
         else:
