@@ -150,6 +150,12 @@ class Certificate:
         Largest ``|l / L0 - 1|`` over the bars (fraction).
     n_free : int
         Free components (the order of the free Hessian).
+    self_intersections : int or None
+        Pairs of non-adjacent triangles that intersect at the state
+        (`barhinge.contact.detect`); None when not computed (a model without
+        triangles, a non-finite state).  A state with any is not converged.
+    max_penetration : float
+        Largest penetration depth of those pairs (pattern length units; 0 when none).
     """
 
     status: str
@@ -167,6 +173,8 @@ class Certificate:
     zero_tol: float
     max_bar_strain: float
     n_free: int
+    self_intersections: int | None = None
+    max_penetration: float = 0.0
 
     @property
     def converged(self) -> bool:
@@ -193,6 +201,8 @@ class Certificate:
             kw[k] = np.nan if kw.get(k) is None else float(kw[k])
         kw["lowest_eigenvalues"] = tuple(np.nan if e is None else float(e)
                                          for e in kw.get("lowest_eigenvalues") or ())
+        kw["max_penetration"] = float(kw.get("max_penetration") or 0.0)
+        kw.setdefault("self_intersections", None)
         return cls(**{k: kw[k] for k in cls.__dataclass_fields__})
 
     def lines(self) -> list[str]:
@@ -218,7 +228,14 @@ class Certificate:
             "supports)",
             f"stability         {stab}",
             f"max |bar strain|  {self.max_bar_strain:.3e}",
-        ]
+        ] + self._contact_lines()
+
+    def _contact_lines(self) -> list[str]:
+        """The self-intersection line (none when it was not computed)."""
+        if self.self_intersections is None:
+            return []
+        return [f"self-intersect    {self.self_intersections} pairs of triangles "
+                f"(deepest {self.max_penetration:.3e})"]
 
 
 # ---------------------------------------------------------------- scale
@@ -344,7 +361,7 @@ def _stability(k, n_free: int):
 
 def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, gradient=None,
             hessian=None, fixed=None, scale: float | None = None,
-            stability: bool = True) -> Certificate:
+            stability: bool = True, intersections=None) -> Certificate:
     """The certificate of state ``x`` of ``model`` (module doc).
 
     Parameters
@@ -372,6 +389,9 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
         Force scale; default :func:`force_scale`.
     stability : bool
         Compute the stability (False: ``"not computed (not requested)"``).
+    intersections : barhinge.contact.Intersections, optional
+        The state's self-intersections if already found
+        (`barhinge.contact.detect.of_model` by default).
 
     Returns
     -------
@@ -431,5 +451,17 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
             why = ": the loads do work on a rigid motion" if residual <= tol else ""
             parts.append(f"reaction {reaction:.3g} at the automatic supports > tol {tol:.3g}{why}")
         reason = "; ".join([reason] + parts if reason else parts)
+    # ---- self-contact (barhinge.contact): a state that intersects itself is no valid fold
+    from .contact.detect import of_model
+
+    inter = of_model(model, x) if intersections is None else intersections
+    n_int = None if inter is None else inter.count
+    if n_int and status == "converged":
+        status = "not converged"
+        hint = ("name the 'contact' term with a thickness" if getattr(model, "contact", None) is None
+                else "the penalty was overcome: raise contact_stiffness")
+        reason = (f"self-intersecting: {n_int} pairs of non-adjacent triangles intersect (deepest "
+                  f"{inter.max_depth:.3g}); {hint}")
     return Certificate(status, reason, residual, reaction, tol, fs, int(auto.sum()), label, n_neg,
-                       n_zero, computed, low, ztol, max_strain, int(idx.size))
+                       n_zero, computed, low, ztol, max_strain, int(idx.size), n_int,
+                       0.0 if inter is None else inter.max_depth)

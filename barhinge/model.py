@@ -175,6 +175,10 @@ class Model:
             self.face_k = np.zeros(0)
             self.face_rest = np.zeros((0, 3))
         self.face_areas = area
+        #: the self-contact term (`barhinge.contact.ContactTerm`), built only when the scene names it
+        self.contact = None
+        if "contact" in use:
+            self.contact = self._contact_term(tri, params)
 
         # constitutive laws per term (barhinge.laws.scene_laws); linear terms keep
         # the plain kernels, so a scene without laws evaluates exactly as before
@@ -259,6 +263,8 @@ class Model:
                 out["facet_hinges"] = float(eh[~self.hinge_is_fold].sum())
         if "faces" in self.terms:
             out["faces"] = _faces.energy(x, self.faces, self.face_k, self.face_rest, np.zeros(len(self.faces)))
+        if self.contact is not None:
+            out["contact"] = self.contact.energy(x)
         out["external"] = -float(np.sum(self.loads * (x - self.x0)))
         return out
 
@@ -283,6 +289,8 @@ class Model:
         else:
             _hinges.gradient(x, self.hinges, self.hinge_k, self.hinge_target, self.hinge_state, scratch, out)
         _faces.gradient(x, self.faces, self.face_k, self.face_rest, out)
+        if self.contact is not None:
+            self.contact.gradient(x, out)
         out -= self.loads
         return out
 
@@ -343,7 +351,25 @@ class Model:
         n3 = 3 * self.n_nodes
         h = sp.csr_matrix((data, indices.copy(), indptr.copy()), shape=(n3, n3))
         h.has_sorted_indices = True
+        if self.contact is not None:
+            h = (h + self.contact.hessian(x, self.n_nodes)).tocsr()
         return h
+
+    def _contact_term(self, tri, params):
+        """The `barhinge.contact.ContactTerm` of the scene's thickness, in model units.
+
+        Penalty stiffness: ``scene.contact_stiffness`` (default
+        `barhinge.contact.term.STIFFNESS`) times the median bar stiffness;
+        skin `barhinge.contact.term.SKIN` times the contact distance.
+        """
+        from .contact import term as _contact
+
+        kb = np.asarray(params.bar_k, dtype=np.float64)
+        k_bar = float(np.median(kb)) if kb.size else 1.0
+        rel = self.scene.contact_stiffness
+        rel = _contact.STIFFNESS if rel is None else float(rel)
+        delta = float(self.scene.thickness) * self.scale
+        return _contact.ContactTerm(tri, delta, rel * k_bar, _contact.SKIN * delta)
 
     def _law_bars(self, x, eout, grad, coo):
         """`barhinge.laws.model_bars` on this model's bars; returns their energy."""

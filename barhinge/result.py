@@ -53,6 +53,10 @@ class Result:
     certificate : barhinge.certificate.Certificate or None
         Residual, reaction, stability, largest strain and status of the final
         state, measured by `barhinge.certificate.certify`.
+    self_intersections : barhinge.contact.Intersections or None
+        Pairs of non-adjacent triangles of the final state that intersect and
+        their penetration depths (pattern units; `barhinge.contact.detect`),
+        found for every result with a triangulated mesh (None without one).
     """
 
     positions: np.ndarray
@@ -71,10 +75,16 @@ class Result:
     snapshots: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     certificate: Certificate | None = None
+    self_intersections: object = None
 
     def __post_init__(self):
         if self.certificate is not None:
             self.converged = self.certificate.converged
+        if self.self_intersections is None and self.mesh is not None and \
+                np.all(np.isfinite(self.positions)):
+            from .contact.detect import find
+
+            self.self_intersections = find(self.positions, np.asarray(self.mesh.faces))
 
     @property
     def status(self) -> str:
@@ -156,8 +166,12 @@ def build_result(model, x, *, history, steps, wall_time, converged, solver, kine
         tol = info.get("tol", 1e-8)
     if not converged and not reason:
         reason = _stop_reason(history, steps)
+    from .contact.detect import of_model
+
+    inter = of_model(model, x)
     cert = certify(model, x, tol=tol, reason=reason, diverged=diverged, gradient=gradient,
-                   hessian=hessian, fixed=fixed, scale=scale, stability=stability)
+                   hessian=hessian, fixed=fixed, scale=scale, stability=stability,
+                   intersections=inter)
     vs = model.vertex_strain(x)
     energies = model.energy_terms(x)
     energies["kinetic"] = float(kinetic)
@@ -178,4 +192,5 @@ def build_result(model, x, *, history, steps, wall_time, converged, solver, kine
         snapshots=snapshots or {},
         info=info,
         certificate=cert,
+        self_intersections=inter,
     )

@@ -6,13 +6,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import options
 from .errors import SceneError, where
 from .laws import scene_laws
 from .pattern import CreasePattern
 from .presets import OrigamiSimulator
 
-#: The energy terms a scene may name.
+#: The energy terms of a scene by default.
 TERMS = ("bars", "fold_hinges", "facet_hinges", "faces")
+#: Terms a scene builds only when it names them (``"contact"`` needs ``thickness``).
+OPTIONAL_TERMS = ("contact",)
 
 _COMPONENTS = {"x": 0, "y": 1, "z": 2, 0: 0, 1: 1, 2: 2}
 
@@ -30,8 +33,10 @@ class Scene:
         An object with ``frame(vertices)`` and ``parameters(topology)``
         (`barhinge.presets.OrigamiSimulator` by default).
     terms : sequence of str, optional
-        Subset of ``("bars", "fold_hinges", "facet_hinges", "faces")``; all four
-        by default.  Only the named terms are built and evaluated.
+        Subset of ``("bars", "fold_hinges", "facet_hinges", "faces", "contact")``;
+        the first four by default.  Only the named terms are built and
+        evaluated.  ``"contact"`` is self-contact (`barhinge.contact`): a
+        node-to-triangle penalty that keeps the layers ``thickness`` apart.
     supports : optional
         Fixed degrees of freedom: an iterable of node indices (all three
         components fixed), of ``(node, component)`` pairs (component 0/1/2 or
@@ -55,6 +60,15 @@ class Scene:
         ``{"fold_hinges": ("enhanced_linear", {"theta1": 0.6, "theta2": 5.7}),
         "bars": "ogden"}``.  The Model's energy, gradient and Hessian use them, and so
         every solver (explicit, newton, relax, arclength).
+    thickness : float, optional
+        Contact distance of the ``"contact"`` term, in pattern length units: the
+        sheet thickness, the gap the penalty keeps between a node and any
+        triangle it does not belong to.  Required with ``"contact"``, refused
+        without it.
+    contact_stiffness : float, optional
+        Penalty stiffness of the ``"contact"`` term relative to the median bar
+        stiffness of the model (default 0.25, `barhinge.contact.term.STIFFNESS`);
+        a gap in contact is ``thickness - F / k`` for a contact force F.
     """
 
     mesh: CreasePattern
@@ -65,6 +79,8 @@ class Scene:
     displacements: dict | None = None
     percent: float = 0.6
     laws: object = None
+    thickness: float | None = None
+    contact_stiffness: float | None = None
 
     def __post_init__(self):
         if not isinstance(self.mesh, CreasePattern):
@@ -79,12 +95,14 @@ class Scene:
         if not self.mesh.faces:
             raise SceneError(f"{where(src)}the mesh has no faces; a scene needs a triangulated mesh")
         terms = TERMS if self.terms is None else tuple(self.terms)
-        unknown = [t for t in terms if t not in TERMS]
+        known = TERMS + OPTIONAL_TERMS
+        unknown = [t for t in terms if t not in known]
         if unknown:
-            raise SceneError(f"Scene: unknown term {unknown[0]!r}; use any of {', '.join(TERMS)}")
+            raise SceneError(f"Scene: unknown term {unknown[0]!r}; use any of {', '.join(known)}")
         if not terms:
             raise SceneError("Scene: no terms named; use any of " + ", ".join(TERMS))
-        self.terms = tuple(t for t in TERMS if t in terms)
+        self.terms = tuple(t for t in known if t in terms)
+        self._check_contact()
         if isinstance(self.percent, bool) or not isinstance(self.percent, (int, float, np.integer,
                                                                              np.floating)):
             raise SceneError(f"Scene: percent must be a number (0.6 folds 60 %), got "
@@ -99,6 +117,24 @@ class Scene:
         self.fixed_mask()
         self.prescribed()
         self.load_array()
+
+    def _check_contact(self):
+        """``thickness`` (and ``contact_stiffness``) exactly when the scene names ``"contact"``."""
+        if "contact" not in self.terms:
+            for name in ("thickness", "contact_stiffness"):
+                if getattr(self, name) is not None:
+                    raise SceneError(f"Scene: {name} is given but terms do not name 'contact'; add "
+                                     "'contact' to terms or drop it")
+            return
+        if self.thickness is None:
+            raise SceneError("Scene: the 'contact' term needs thickness= (the contact distance in "
+                             "pattern length units, e.g. 0.01 of the sheet size)")
+        self.thickness = options.real("Scene", "thickness", self.thickness, 0.0, open_low=True,
+                                      error=SceneError)
+        if self.contact_stiffness is not None:
+            self.contact_stiffness = options.real("Scene", "contact_stiffness",
+                                                  self.contact_stiffness, 0.0, open_low=True,
+                                                  error=SceneError)
 
     # ------------------------------------------------------------ boundary data
     def fixed_mask(self) -> np.ndarray:

@@ -193,11 +193,11 @@ def dr_steps(nmax, x, v, theta, grad, loads, masses, fixed, x_fixed, check, inv_
 
 
 def _kernel_ok(model) -> bool:
-    """Whether :func:`dr_steps` evaluates this model's energy (plain linear terms)."""
+    """Whether :func:`dr_steps` evaluates this model's energy (plain linear terms, no contact)."""
     from ..model import Model
 
     return (isinstance(model, Model) and not getattr(model, "_bar_laws", True)
-            and not getattr(model, "_hinge_laws", True))
+            and not getattr(model, "_hinge_laws", True) and getattr(model, "contact", None) is None)
 
 
 def _newton_finish(model, x, tol, auto_supports, callback, clock, history, step0):

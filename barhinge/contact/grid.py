@@ -1,0 +1,125 @@
+"""Broad phase: a hashed uniform grid of triangle bounding boxes (numba).
+
+Teschner, Heidelberger, Mueller, Pomeranets, Gross, "Optimized spatial hashing
+for collision detection of deformable objects", VMV 2003: space is cut into
+cubic cells of side ``h``; cell (i, j, k) maps to the bucket
+``(73856093 i ^ 19349663 j ^ 83492791 k) mod T`` of a table of T buckets; every
+box is entered in the buckets of all cells it overlaps.  A query visits the
+buckets of the cells its own box overlaps and tests the exact box overlap.  Two
+different cells may share a bucket and a box may be entered twice in one
+bucket; a per-query mark array drops the repeats.
+
+With ``h`` the median box extent, a box overlaps O(1) cells and a bucket holds
+O(1) boxes on a sheet whose triangles have comparable sizes, so a query costs
+O(1) and a pass over all nodes or triangles O(n): the build is two passes over
+the boxes (count, then fill) and a prefix sum.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_P1, _P2, _P3 = 73856093, 19349663, 83492791
+
+
+@njit(cache=True, inline="always")
+def _bucket(i, j, k, mask):
+    return ((i * _P1) ^ (j * _P2) ^ (k * _P3)) & mask
+
+
+@njit(cache=True)
+def triangle_boxes(x, tri, pad, lo, hi):
+    """Axis-aligned boxes of the triangles, grown by ``pad``; writes ``lo``, ``hi`` (nt, 3)."""
+    for t in range(tri.shape[0]):
+        for s in range(3):
+            a, b, c = x[tri[t, 0], s], x[tri[t, 1], s], x[tri[t, 2], s]
+            lo[t, s] = min(a, min(b, c)) - pad
+            hi[t, s] = max(a, max(b, c)) + pad
+
+
+@njit(cache=True)
+def _cells(lo, hi, inv_h):
+    return (np.int64(np.floor(lo[0] * inv_h)), np.int64(np.floor(lo[1] * inv_h)),
+            np.int64(np.floor(lo[2] * inv_h)), np.int64(np.floor(hi[0] * inv_h)),
+            np.int64(np.floor(hi[1] * inv_h)), np.int64(np.floor(hi[2] * inv_h)))
+
+
+@njit(cache=True)
+def build(lo, hi, h):
+    """Hash table of the boxes ``lo``, ``hi`` (nb, 3) on cells of side ``h``.
+
+    Returns ``(start, items, mask)``: the boxes of bucket q are
+    ``items[start[q]:start[q + 1]]``; ``mask + 1`` buckets (a power of two at
+    least twice the number of entries).
+    """
+    nb = lo.shape[0]
+    inv_h = 1.0 / h
+    total = 0
+    for t in range(nb):
+        i0, j0, k0, i1, j1, k1 = _cells(lo[t], hi[t], inv_h)
+        total += (i1 - i0 + 1) * (j1 - j0 + 1) * (k1 - k0 + 1)
+    size = 1
+    while size < 2 * total:
+        size *= 2
+    mask = size - 1
+    start = np.zeros(size + 1, dtype=np.int64)
+    for t in range(nb):
+        i0, j0, k0, i1, j1, k1 = _cells(lo[t], hi[t], inv_h)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in range(k0, k1 + 1):
+                    start[_bucket(i, j, k, mask) + 1] += 1
+    for q in range(size):
+        start[q + 1] += start[q]
+    fill = start[:-1].copy()
+    items = np.empty(total, dtype=np.int64)
+    for t in range(nb):
+        i0, j0, k0, i1, j1, k1 = _cells(lo[t], hi[t], inv_h)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in range(k0, k1 + 1):
+                    q = _bucket(i, j, k, mask)
+                    items[fill[q]] = t
+                    fill[q] += 1
+    return start, items, mask
+
+
+@njit(cache=True)
+def node_triangle_pairs(x, tri, lo, hi, h, start, items, mask, count_only, out):
+    """Pairs (node p, triangle t) with x_p inside t's box and p not a vertex of t.
+
+    Two passes: ``count_only`` returns the number of pairs; otherwise they
+    are written to ``out`` (npairs, 4) as (p, a, b, c) and the count returned.
+    """
+    n = x.shape[0]
+    inv_h = 1.0 / h
+    mark = np.full(tri.shape[0], -1, dtype=np.int64)
+    npairs = 0
+    for p in range(n):
+        q = _bucket(np.int64(np.floor(x[p, 0] * inv_h)), np.int64(np.floor(x[p, 1] * inv_h)),
+                    np.int64(np.floor(x[p, 2] * inv_h)), mask)
+        for s in range(start[q], start[q + 1]):
+            t = items[s]
+            if mark[t] == p:
+                continue
+            mark[t] = p
+            if tri[t, 0] == p or tri[t, 1] == p or tri[t, 2] == p:
+                continue
+            if (x[p, 0] < lo[t, 0] or x[p, 0] > hi[t, 0] or x[p, 1] < lo[t, 1]
+                    or x[p, 1] > hi[t, 1] or x[p, 2] < lo[t, 2] or x[p, 2] > hi[t, 2]):
+                continue
+            if not count_only:
+                out[npairs, 0] = p
+                out[npairs, 1] = tri[t, 0]
+                out[npairs, 2] = tri[t, 1]
+                out[npairs, 3] = tri[t, 2]
+            npairs += 1
+    return npairs
+
+
+def cell_size(lo: np.ndarray, hi: np.ndarray) -> float:
+    """Grid cell side: the median over boxes of their largest extent (> 0)."""
+    ext = (hi - lo).max(axis=1)
+    h = float(np.median(ext)) if ext.size else 1.0
+    return h if h > 0.0 else 1.0

@@ -1,0 +1,159 @@
+"""The ``contact`` energy term of a `barhinge.Model`: node-to-triangle penalty with a skin list.
+
+Energy (`barhinge.contact.penalty`): ``sum_pairs 1/2 k (delta - d)^2`` over the
+pairs (node p, triangle t not containing p) closer than the contact distance
+``delta`` (the sheet thickness).
+
+Neighbour list
+--------------
+The candidate pairs are those whose node lies in the triangle's box grown by
+``delta + skin`` (`barhinge.contact.grid`), found at a reference state
+x_ref.  As long as no node has moved more than ``skin / 2`` from x_ref, a
+pair closer than ``delta`` now was closer than ``delta + skin`` at x_ref
+(the distance from a node to a triangle changes by at most the largest
+displacement of its four nodes, twice ``skin / 2``), so it is in the list:
+the list is rebuilt only when some node has moved further (Verlet's skin
+criterion; Allen & Tildesley, "Computer Simulation of Liquids", 1987,
+sec. 5.3).  The energy, gradient and Hessian are those of all pairs within
+``delta``, whatever the list's age.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from numba import njit
+
+from . import grid, penalty
+
+#: Default skin, relative to the contact distance.
+SKIN = 1.0
+#: Default penalty stiffness relative to the median bar stiffness of the model.
+STIFFNESS = 0.25
+
+
+@njit(cache=True)
+def max_displacement(x, xref):
+    """Largest |x_i - xref_i| over the nodes."""
+    m = 0.0
+    for i in range(x.shape[0]):
+        d0 = x[i, 0] - xref[i, 0]
+        d1 = x[i, 1] - xref[i, 1]
+        d2 = x[i, 2] - xref[i, 2]
+        d = d0 * d0 + d1 * d1 + d2 * d2
+        if d > m:
+            m = d
+    return np.sqrt(m)
+
+
+class ContactTerm:
+    """Penalty contact between the nodes and the triangles of one sheet.
+
+    Parameters
+    ----------
+    faces : ndarray of int, shape (nt, 3)
+    delta : float
+        Contact distance (model length units), > 0.
+    k : float
+        Penalty stiffness (model force / length), > 0.
+    skin : float
+        Neighbour-list skin (model length units), > 0.
+
+    Attributes
+    ----------
+    pairs : ndarray of int, shape (np, 4)
+        Current candidate pairs (p, a, b, c).
+    rebuilds : int
+        Number of neighbour-list builds so far.
+    """
+
+    def __init__(self, faces, delta: float, k: float, skin: float):
+        self.faces = np.ascontiguousarray(np.asarray(faces, dtype=np.int64).reshape(-1, 3))
+        self.delta = float(delta)
+        self.k = float(k)
+        self.skin = float(skin)
+        self.pairs = np.zeros((0, 4), dtype=np.int64)
+        self.xref = None
+        self.rebuilds = 0
+        self._lo = np.empty((len(self.faces), 3))
+        self._hi = np.empty((len(self.faces), 3))
+
+    # ------------------------------------------------------------ list
+    def update(self, x: np.ndarray) -> None:
+        """Rebuild the candidate list at ``x`` if some node moved more than skin / 2 (module doc)."""
+        if self.xref is not None and self.xref.shape == x.shape and \
+                max_displacement(x, self.xref) <= 0.5 * self.skin:
+            return
+        self.build(x)
+
+    def build(self, x: np.ndarray) -> None:
+        """Candidate pairs at ``x``: node in the triangle's box grown by delta + skin."""
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        if not np.all(np.isfinite(x)):
+            self.pairs = np.zeros((0, 4), dtype=np.int64)
+            self.xref = None
+            return
+        grid.triangle_boxes(x, self.faces, self.delta + self.skin, self._lo, self._hi)
+        h = grid.cell_size(self._lo, self._hi)
+        start, items, mask = grid.build(self._lo, self._hi, h)
+        none = np.zeros((0, 4), dtype=np.int64)
+        m = grid.node_triangle_pairs(x, self.faces, self._lo, self._hi, h, start, items, mask,
+                                     True, none)
+        pairs = np.empty((m, 4), dtype=np.int64)
+        grid.node_triangle_pairs(x, self.faces, self._lo, self._hi, h, start, items, mask, False,
+                                 pairs)
+        self.pairs = pairs
+        self.xref = x.copy()
+        self.rebuilds += 1
+
+    # --------------------------------------------------------- energies
+    def energy(self, x: np.ndarray) -> float:
+        """Penalty energy at ``x`` (model units)."""
+        self.update(x)
+        return float(penalty.energy(x, self.pairs, self.k, self.delta))
+
+    def gradient(self, x: np.ndarray, out: np.ndarray) -> float:
+        """Add dE/dx into ``out`` (n, 3); return the largest pair force (model units)."""
+        self.update(x)
+        return float(penalty.gradient(x, self.pairs, self.k, self.delta, out))
+
+    def distances(self, x: np.ndarray) -> np.ndarray:
+        """Distance of every candidate pair at ``x`` (after `update`), shape (np,)."""
+        self.update(x)
+        out = np.empty(len(self.pairs))
+        penalty.distances(x, self.pairs, out)
+        return out
+
+    def active(self, x: np.ndarray) -> np.ndarray:
+        """The pairs in contact at ``x`` (distance below delta), shape (na, 4)."""
+        d = self.distances(x)
+        return self.pairs[(d < self.delta) & (d > 0.0)]
+
+    def hessian(self, x: np.ndarray, n_nodes: int) -> sp.csr_matrix:
+        """Exact Hessian (3n, 3n) of the penalty at ``x``, symmetric to the bit.
+
+        Only the pairs in contact are assembled (144 COO entries each,
+        `barhinge.contact.penalty.hessian_values`); the sum is symmetrised as
+        ``(H + H^T) / 2``, exact for the symmetric blocks and symmetric to the
+        bit whatever order the duplicates are summed in.
+        """
+        act = np.ascontiguousarray(self.active(x))
+        n3 = 3 * n_nodes
+        rows = np.empty(144 * len(act), dtype=np.int64)
+        cols = np.empty_like(rows)
+        vals = np.empty(rows.shape[0])
+        penalty.hessian_pattern(act, rows, cols)
+        penalty.hessian_values(x, act, self.k, self.delta, vals)
+        h = sp.coo_matrix((vals, (rows, cols)), shape=(n3, n3)).tocsr()
+        return ((h + h.T) * 0.5).tocsr()
+
+    def stable_dt(self, masses: np.ndarray, dt_factor: float) -> float:
+        """Largest explicit time step the penalty allows (model time units).
+
+        A pair in contact adds at most ``k |grad d|^2 <= 2 k`` to the stiffness
+        of a node pair (|grad d|^2 = 1 + sum of the squared barycentric
+        weights <= 2); a node touching two layers at once sees twice that, so
+        the step is ``dt_factor / (2 pi sqrt(4 k / m_min))``, the bound of the
+        preset's bars (`barhinge.presets.OrigamiSimulator`) for this stiffness.
+        """
+        return float(dt_factor / (2.0 * np.pi * np.sqrt(4.0 * self.k / float(np.min(masses)))))

@@ -1,0 +1,173 @@
+"""Self-contact (barhinge.contact): kernels against finite differences, closed forms of a
+folded crease, force balance through contact, detection, and no change without the term."""
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+import barhinge as bh
+from barhinge.contact import detect, grid, penalty
+from barhinge.errors import SceneError
+from barhinge.scene import TERMS
+
+CONTACT = TERMS + ("contact",)
+
+
+def _blocks(v):
+    h = np.zeros((12, 12))
+    for qa in range(4):
+        for qb in range(4):
+            o = 9 * (4 * qa + qb)
+            h[3 * qa:3 * qa + 3, 3 * qb:3 * qb + 3] = v[o:o + 9].reshape(3, 3)
+    return h
+
+
+def test_penalty_gradient_and_hessian_match_finite_differences_in_every_region():
+    rng = np.random.default_rng(0)
+    pairs = np.array([[0, 1, 2, 3]])
+    seen = set()
+    for _ in range(400):
+        x = rng.normal(size=(4, 3))
+        x[0] = x[1:].mean(axis=0) + rng.normal(size=3) * rng.choice([0.1, 0.5, 1.5])
+        seen.add(penalty.closest(*x[0], *x[1], *x[2], *x[3])[0])
+        d = np.empty(1)
+        penalty.distances(x, pairs, d)
+        k, delta = 2.0, 1.5 * d[0]
+        g = np.zeros((4, 3))
+        penalty.gradient(x, pairs, k, delta, g)
+        v = np.empty(144)
+        penalty.hessian_values(x, pairs, k, delta, v)
+        h = _blocks(v)
+        assert np.array_equal(h, h.T)
+        step = 1e-6
+        gf = np.zeros(12)
+        hf = np.zeros((12, 12))
+        for i in range(12):
+            xp = x.reshape(-1).copy()
+            xm = x.reshape(-1).copy()
+            xp[i] += step
+            xm[i] -= step
+            xp, xm = xp.reshape(4, 3), xm.reshape(4, 3)
+            gf[i] = (penalty.energy(xp, pairs, k, delta) - penalty.energy(xm, pairs, k, delta)) / (2 * step)
+            gp, gm = np.zeros((4, 3)), np.zeros((4, 3))
+            penalty.gradient(xp, pairs, k, delta, gp)
+            penalty.gradient(xm, pairs, k, delta, gm)
+            hf[:, i] = (gp - gm).reshape(-1) / (2 * step)
+        assert np.abs(gf - g.reshape(-1)).max() <= 1e-6 * np.abs(g).max()
+        assert np.abs(hf - h).max() <= 1e-5 * np.abs(h).max()
+    assert seen == set(range(7))  # face, three edges, three vertices
+
+
+def test_penalty_is_zero_beyond_the_contact_distance():
+    x = np.array([[0.2, 0.2, 0.3], [0, 0, 0], [1, 0, 0], [0, 1, 0.0]])
+    pairs = np.array([[0, 1, 2, 3]])
+    assert penalty.energy(x, pairs, 1.0, 0.29) == 0.0
+    assert penalty.energy(x, pairs, 1.0, 0.5) == pytest.approx(0.5 * 0.2 ** 2)
+
+
+def test_model_contact_gradient_and_hessian_match_finite_differences():
+    sc = bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0,
+                  terms=CONTACT, thickness=0.3)
+    m = bh.Model(sc)
+    rng = np.random.default_rng(1)
+    x = m.x0.copy()
+    # fold the right half over the left, 0.1 above it: every far node in contact
+    right = x[:, 0] > 1e-9
+    x[right, 0] *= -1.0
+    x[right, 2] += 0.1 * m.scale
+    x += 1e-3 * rng.normal(size=x.shape)
+    assert len(m.contact.active(x)) >= 2
+    g = m.gradient(x)
+    h = m.hessian(x).toarray()
+    assert np.array_equal(h, h.T)
+    step = 1e-6
+    for i in range(3 * m.n_nodes):
+        xp, xm = x.copy().reshape(-1), x.copy().reshape(-1)
+        xp[i] += step
+        xm[i] -= step
+        gfd = (m.energy(xp.reshape(-1, 3)) - m.energy(xm.reshape(-1, 3))) / (2 * step)
+        assert gfd == pytest.approx(g.reshape(-1)[i], abs=1e-6 * np.abs(g).max())
+        col = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).reshape(-1) / (2 * step)
+        assert np.abs(col - h[:, i]).max() <= 1e-5 * np.abs(h).max()
+
+
+def _diagonal_crease():
+    """Unit square creased (valley, 180 deg) along its diagonal 0-2: two rigid triangles."""
+    v = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    edges = [(0, 1), (0, 2), (0, 3), (1, 2), (2, 3)]
+    asg = ["B", "V", "B", "B", "B"]
+    ang = [0, np.pi, 0, 0, 0]
+    return bh.CreasePattern(np.array(v, float), np.array(edges), np.array(asg), np.array(ang),
+                            [[0, 1, 2], [0, 2, 3]], source="diagonal").validate()
+
+
+@pytest.mark.parametrize("solver", ["newton", "relax", "auto"])
+def test_single_crease_at_100_percent_stops_with_its_layers_thickness_apart(solver):
+    t = 0.02
+    sc = bh.Scene(_diagonal_crease(), percent=1.0, terms=CONTACT, thickness=t,
+                  contact_stiffness=20.0)
+    r = bh.fold(sc, solver=solver, tol=1e-9)
+    assert r.status == "converged" and r.self_intersections.count == 0
+    m = bh.Model(sc)
+    # closed form: rigid triangles opened by alpha; each wing node lies w sin(alpha) from the
+    # other triangle, E(alpha) = 1/2 k_h alpha^2 + 2 * 1/2 k (delta - w sin alpha)^2
+    w = np.sqrt(0.5) * m.scale
+    kh, k, delta = m.hinge_k[0], m.contact.k, m.contact.delta
+    alpha = scipy.optimize.brentq(
+        lambda a: kh * a - 2 * k * (delta - w * np.sin(a)) * w * np.cos(a), 1e-9, 0.5)
+    theta = r.fold_angles[1]
+    assert theta == pytest.approx(np.pi - alpha, abs=2e-5)
+    # the gap: thickness minus the penalty's stated accuracy F / k, F the contact force
+    x = m.from_pattern_units(r.positions)
+    d = m.contact.distances(x)
+    gaps = np.sort(d)[:2] / m.scale
+    force = kh * alpha / (2 * w * np.cos(alpha))  # per wing node, from the moment balance
+    assert gaps == pytest.approx(t - force / k / m.scale, rel=1e-4)
+    assert abs(gaps[0] - t) <= 0.01 * t  # stiffness 20: the layers are t apart to 1 %
+    # and the geometry: the crease opens by the angle whose sine is the gap over the wing's arm
+    assert np.sin(np.pi - theta) == pytest.approx(gaps[0] * m.scale / w, rel=1e-4)
+
+
+def _stacked_flaps(opening):
+    """`_diagonal_crease` with triangle (0, 1, 2) turned about the crease to ``opening`` rad
+    above triangle (0, 2, 3) (node 1 at height sin(opening) / sqrt 2 over the other flap)."""
+    pat = _diagonal_crease()
+    v = np.c_[pat.vertices, np.zeros(4)]
+    axis = np.array([1.0, 1.0, 0.0]) / np.sqrt(2.0)
+    mid = 0.5 * (v[0] + v[2])
+    arm = v[1] - mid  # perpendicular to the axis, length 1 / sqrt 2
+    phi = np.pi - opening
+    v[1] = mid + np.cos(phi) * arm + np.sin(phi) * np.cross(axis, arm)
+    return bh.CreasePattern(v, pat.edges, pat.assignments, pat.fold_angles, pat.faces,
+                            source="stacked flaps")
+
+
+@pytest.mark.parametrize("solver", ["newton", "relax"])
+def test_two_stacked_flaps_pressed_together_carry_the_load_through_contact(solver):
+    t = 0.02
+    pat = _stacked_flaps(np.arcsin(0.015 * np.sqrt(2.0)))  # node 1 0.015 from the other flap
+    up = np.sign(pat.vertices[1, 2])
+    probe = bh.Model(bh.Scene(pat, terms=("bars", "faces", "contact"), thickness=t))
+    k = probe.contact.k
+    load = 0.4 * k * t * probe.scale  # P / (2 k) = 0.2 delta: the gap closes by a fifth
+    sc = bh.Scene(pat, percent=1.0, terms=("bars", "faces", "contact"), thickness=t,
+                  supports=[0, 2, 3], loads={1: (0.0, 0.0, -up * load)})
+    r = bh.fold(sc, solver=solver, tol=1e-10)
+    assert r.status == "converged" and r.self_intersections.count == 0
+    m = bh.Model(sc)
+    x = m.from_pattern_units(r.positions)
+    # no hinge: the load is carried by the two node-triangle pairs only; virtual work on the
+    # opening alpha, E = P w sin(alpha) + k (delta - w sin(alpha))^2, gives each pair P / 2
+    d = np.sort(m.contact.distances(x))[:2]
+    # (to 1e-4: the closed form takes the flaps rigid, the bars give by about 1e-5)
+    assert d == pytest.approx(m.contact.delta - load / (2 * k), rel=1e-4)
+    # force balance: the contact force on the loaded node and the reactions of the supports
+    gc = np.zeros_like(x)
+    m.contact.gradient(x, gc)
+    assert np.abs(gc.sum(axis=0)).max() <= 1e-12 * load  # action and reaction
+    g = m.gradient(x)
+    # the supports of the lower flap react the whole load: sum of reactions = -sum of loads
+    assert g[[0, 2, 3]].sum(axis=0) == pytest.approx([0.0, 0.0, up * load], abs=1e-8 * load)
+    assert abs(-gc[1, 2] * up) > 0.4 * load  # node 1 is pushed back by contact ...
+    assert m.energy_terms(x)["contact"] == pytest.approx(2 * 0.5 * k * (load / (2 * k)) ** 2,
+                                                         rel=1e-4)
