@@ -231,8 +231,11 @@ class Model:
         return out
 
     def track(self, x: np.ndarray) -> None:
-        """Accept state ``x``: its hinge angles become the branch reference."""
+        """Accept state ``x``: its hinge angles become the branch reference (and the
+        reference of the contact term's tunnelling guard, `barhinge.contact.term`)."""
         self.hinge_state = self.fold_angles(x)
+        if self.contact is not None:
+            self.contact.accept(x)
 
     # ------------------------------------------------------------- energies
     def _x(self, x):

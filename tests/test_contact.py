@@ -171,3 +171,106 @@ def test_two_stacked_flaps_pressed_together_carry_the_load_through_contact(solve
     assert abs(-gc[1, 2] * up) > 0.4 * load  # node 1 is pushed back by contact ...
     assert m.energy_terms(x)["contact"] == pytest.approx(2 * 0.5 * k * (load / (2 * k)) ** 2,
                                                          rel=1e-4)
+
+
+def test_detection_finds_a_constructed_crossing_with_its_depth():
+    x = np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0],
+                  [0.5, 0.2, -0.1], [0.5, 0.8, -0.1], [0.5, 0.5, 0.3]], float)
+    found = detect.find(x, [[0, 1, 2], [3, 4, 5]])
+    assert found.pairs.tolist() == [[0, 1]]
+    # T2's vertices lie -0.1, -0.1, +0.3 from T1's plane; T1's -0.5, 1.5, -0.5 from T2's
+    assert found.max_depth == pytest.approx(0.1)
+    x[5, 2] = -0.05  # T2 wholly below T1: no crossing
+    assert detect.find(x, [[0, 1, 2], [3, 4, 5]]).count == 0
+
+
+def test_detection_matches_all_pairs_brute_force_on_a_crumpled_sheet():
+    mesh = bh.triangulate(bh.patterns.flat_sheet("right", 8))
+    tri = np.asarray(mesh.faces)
+    rng = np.random.default_rng(3)
+    x = mesh.vertices_3d.copy()
+    x[:, 2] = 0.3 * rng.normal(size=len(x))
+    x[:, :2] += 0.05 * rng.normal(size=(len(x), 2))
+    found = detect.find(x, tri, eps=1e-9)
+    brute = set()
+    for s in range(len(tri)):
+        for t in range(s + 1, len(tri)):
+            if set(tri[s]) & set(tri[t]):
+                continue
+            if detect.pair_depth(x, tri, s, t, 1e-9) >= 0:
+                brute.add((s, t))
+    assert brute and set(map(tuple, found.pairs.tolist())) == brute
+
+
+def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one():
+    # flat fold of zero thickness: coincident layers touch, they do not cross
+    r = bh.fold(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0),
+                solver="newton")
+    assert r.self_intersections.count == 0 and r.status == "converged"
+    assert r.certificate.self_intersections == 0
+    # a state pushed through itself is not a valid fold, whatever its residual
+    from barhinge.certificate import certify
+
+    m = bh.Model(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0))
+    x = m.from_pattern_units(r.positions)
+    inter = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
+    cert = certify(m, x, tol=1e-6, intersections=inter)
+    assert cert.status == "not converged" and "self-intersecting" in cert.reason
+
+
+def test_scene_refuses_contact_without_thickness_and_thickness_without_contact():
+    mesh = bh.triangulate(bh.patterns.single_crease())
+    with pytest.raises(SceneError, match="thickness"):
+        bh.Scene(mesh, terms=CONTACT)
+    with pytest.raises(SceneError, match="contact"):
+        bh.Scene(mesh, thickness=0.01)
+    with pytest.raises(SceneError, match="thickness"):
+        bh.Scene(mesh, terms=CONTACT, thickness=-1.0)
+    assert bh.Model(bh.Scene(mesh)).contact is None  # nothing of it built without the term
+
+
+def test_without_contact_results_are_bit_identical_to_main():
+    """sha256 (first 16 hex digits) of results computed by main at 6c8c925, before contact."""
+    import hashlib
+
+    def sha(a):
+        return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()[:16]
+
+    def scene():
+        return bh.Scene(bh.triangulate(bh.patterns.miura(2, 2)), percent=0.9)
+
+    assert sha(bh.fold(scene(), solver="explicit", steps=300).positions) == "ffab9e1b0d28f5cd"
+    assert sha(bh.fold(scene(), solver="newton").positions) == "48e545ae42f473f4"
+    m = bh.Model(scene())
+    x = m.x0 + 0.01 * np.sin(np.arange(m.x0.size)).reshape(-1, 3)
+    assert sha(np.r_[m.energy(x), m.gradient(x).ravel(), m.hessian(x).data]) == "b5777b98707331ed"
+
+
+def test_explicit_free_contact_event_conserves_momentum_and_energy():
+    from barhinge.solvers.explicit import ExplicitState
+
+    t = 0.02
+    pat = _stacked_flaps(np.arcsin(2.5 * t * np.sqrt(2.0)))  # node 1 2.5 t above the other flap
+    sc = bh.Scene(pat, terms=("bars", "faces", "contact"), thickness=t)
+    m = bh.Model(sc)
+    m.bar_damping[:] = 0.0  # a free, undamped event
+    st = ExplicitState(m)
+    normal = np.array([0.0, 0.0, -np.sign(pat.vertices[1, 2])])
+    st.v[1] = 0.02 * m.scale * normal / (m.dt * 50)  # reaches the layer in about 100 steps
+    dt = min(m.dt, m.contact.stable_dt(m.masses, 0.9))
+
+    def energy():
+        return m.energy(st.x) + st.kinetic()
+
+    p0 = (m.masses[:, None] * st.v).sum(axis=0)
+    e0 = energy()
+    touched = 0.0
+    for _ in range(60):
+        st.advance(10, dt, False)
+        touched = max(touched, m.energy_terms(st.x)["contact"])
+    p1 = (m.masses[:, None] * st.v).sum(axis=0)
+    assert touched > 0.0  # the node met the layer ...
+    assert (st.v[1] - st.v[[0, 2, 3]].mean(axis=0)) @ normal < 0.0  # ... and bounced off it
+    assert np.abs(p1 - p0).max() <= 1e-12 * np.abs(m.masses[1] * st.v).max() + 1e-15
+    assert energy() == pytest.approx(e0, rel=1e-2)  # symplectic Euler: bounded error O(dt)
+    assert m.contact.distances(st.x).min() > 0.0

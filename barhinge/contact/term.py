@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from . import grid, penalty
+from . import crossing, grid, penalty
 
 #: Default skin, relative to the contact distance.
 SKIN = 1.0
@@ -75,6 +75,8 @@ class ContactTerm:
         self.pairs = np.zeros((0, 4), dtype=np.int64)
         self.xref = None
         self.rebuilds = 0
+        #: the last accepted state (`accept`), the reference of the tunnelling guard
+        self.accepted = None
         self._lo = np.empty((len(self.faces), 3))
         self._hi = np.empty((len(self.faces), 3))
 
@@ -106,10 +108,23 @@ class ContactTerm:
         self.xref = x.copy()
         self.rebuilds += 1
 
+    def accept(self, x: np.ndarray | None) -> None:
+        """Make ``x`` the reference state of the tunnelling guard (None: no guard)."""
+        self.accepted = None if x is None else np.array(x, dtype=np.float64)
+
     # --------------------------------------------------------- energies
     def energy(self, x: np.ndarray) -> float:
-        """Penalty energy at ``x`` (model units)."""
+        """Penalty energy at ``x`` (model units); inf if a node crossed a triangle since `accept`.
+
+        The infinite energy of a crossed state (`barhinge.contact.crossing`)
+        makes a line search cut a step that would jump through a layer, which
+        the unsigned distance of the penalty alone cannot see.
+        """
         self.update(x)
+        acc = self.accepted
+        if acc is not None and acc.shape == x.shape and np.all(np.isfinite(x)):
+            if crossing.first_crossing(acc, x, self.faces)[0] >= 0:
+                return float("inf")
         return float(penalty.energy(x, self.pairs, self.k, self.delta))
 
     def gradient(self, x: np.ndarray, out: np.ndarray) -> float:

@@ -481,7 +481,16 @@ class ExplicitState:
                 m.faces, m.face_k, m.face_rest, float(dt), bool(verlet),
                 m._bar_laws, m.bar_law, self.bar_lp[0], self.bar_lp[1],
                 m._hinge_laws, m.hinge_law, self.hinge_lp[0], self.hinge_lp[1], self.peer_branch)
-        if self.parallel:
+        if m.contact is not None:
+            # ---- self-contact (barhinge.contact.dynamics): one step at a time with the
+            # penalty force added to the loads (args[6]) and the per-step displacement bound
+            from ..contact import dynamics as _contact
+
+            if self.parallel:
+                _contact.advance(self, k, run_steps_parallel, args + (self.acc,), 6)
+            else:
+                _contact.advance(self, k, run_steps, args, 6)
+        elif self.parallel:
             run_steps_parallel(*args, self.acc)
         else:
             run_steps(*args)
@@ -595,6 +604,10 @@ def solve(scene_or_model, *, max_steps=100_000, tol=1e-6, steps=None, check_ever
     growth_checks = options.integer("explicit", "growth_checks", growth_checks, 1)
     model = _explicit_model(scene_or_model)
     dt = model.dt if dt is None else dt
+    if model.contact is not None:
+        # ---- self-contact: the penalty's stiffness bounds the step too (ContactTerm.stable_dt)
+        dt = min(dt, model.contact.stable_dt(model.masses,
+                                             getattr(model.scene.stiffness, "dt_factor", 0.9)))
     integration = integration or model.integration
     verlet = integration == "verlet"
     limit = steps if steps is not None else max_steps
