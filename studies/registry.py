@@ -29,6 +29,7 @@ STUDY_MODULES: tuple[str, ...] = (
     "studies.stability",
     "studies.scaling",
     "studies.corpus",
+    "studies.contact",
 )
 
 #: Sources that version a study's point cache unless it sets ``CACHE_DEPENDS``.
