@@ -67,7 +67,7 @@ class Scene:
         without it.
     contact_stiffness : float, optional
         Penalty stiffness of the ``"contact"`` term relative to the median bar
-        stiffness of the model (default 0.25, `barhinge.contact.term.STIFFNESS`);
+        stiffness of the model (default 50, `barhinge.contact.term.STIFFNESS`);
         a gap in contact is ``thickness - F / k`` for a contact force F.
     """
 

@@ -147,11 +147,13 @@ def test_two_stacked_flaps_pressed_together_carry_the_load_through_contact(solve
     t = 0.02
     pat = _stacked_flaps(np.arcsin(0.015 * np.sqrt(2.0)))  # node 1 0.015 from the other flap
     up = np.sign(pat.vertices[1, 2])
-    probe = bh.Model(bh.Scene(pat, terms=("bars", "faces", "contact"), thickness=t))
+    # a penalty about as stiff as the bars (0.25 of them), so that the gap visibly closes
+    probe = bh.Model(bh.Scene(pat, terms=("bars", "faces", "contact"), thickness=t,
+                              contact_stiffness=0.25))
     k = probe.contact.k
     load = 0.4 * k * t * probe.scale  # P / (2 k) = 0.2 delta: the gap closes by a fifth
     sc = bh.Scene(pat, percent=1.0, terms=("bars", "faces", "contact"), thickness=t,
-                  supports=[0, 2, 3], loads={1: (0.0, 0.0, -up * load)})
+                  contact_stiffness=0.25, supports=[0, 2, 3], loads={1: (0.0, 0.0, -up * load)})
     r = bh.fold(sc, solver=solver, tol=1e-10)
     assert r.status == "converged" and r.self_intersections.count == 0
     m = bh.Model(sc)
@@ -256,21 +258,22 @@ def test_explicit_free_contact_event_conserves_momentum_and_energy():
     m.bar_damping[:] = 0.0  # a free, undamped event
     st = ExplicitState(m)
     normal = np.array([0.0, 0.0, -np.sign(pat.vertices[1, 2])])
-    st.v[1] = 0.02 * m.scale * normal / (m.dt * 50)  # reaches the layer in about 100 steps
     dt = min(m.dt, m.contact.stable_dt(m.masses, 0.9))
+    st.v[1] = 0.02 * m.scale * normal / (dt * 50)  # reaches the layer in about 100 steps
 
     def energy():
         return m.energy(st.x) + st.kinetic()
 
     p0 = (m.masses[:, None] * st.v).sum(axis=0)
     e0 = energy()
-    touched = 0.0
+    touched, closest = 0.0, np.inf
     for _ in range(60):
         st.advance(10, dt, False)
         touched = max(touched, m.energy_terms(st.x)["contact"])
+        closest = min(closest, m.contact.distances(st.x).min(initial=np.inf))
     p1 = (m.masses[:, None] * st.v).sum(axis=0)
     assert touched > 0.0  # the node met the layer ...
     assert (st.v[1] - st.v[[0, 2, 3]].mean(axis=0)) @ normal < 0.0  # ... and bounced off it
     assert np.abs(p1 - p0).max() <= 1e-12 * np.abs(m.masses[1] * st.v).max() + 1e-15
     assert energy() == pytest.approx(e0, rel=1e-2)  # symplectic Euler: bounded error O(dt)
-    assert m.contact.distances(st.x).min() > 0.0
+    assert 0.0 < closest < t * m.scale  # inside the contact zone, never through the layer

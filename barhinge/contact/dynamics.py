@@ -8,15 +8,18 @@ Verlet) update like every other force.
 
 No tunnelling in one step
 -------------------------
-After every step the largest nodal displacement is checked against a quarter
+After every step the largest nodal displacement is compared with a quarter
 of the contact distance delta.  The distance from a node to a triangle
 changes by at most the sum of the largest displacements of the node and of
-the triangle's vertices, so it changes by at most delta / 2 per step: a node
-cannot pass from outside the contact zone (d >= delta) through the triangle
-(d = 0) in one step without being inside the zone, where the penalty pushes
-it back, at the end of some step.  A step that moves a node further raises
-`SolverDivergedError` naming the node (reduce the time step).  The time step
-is bounded by the penalty's stiffness as well
+the triangle's vertices, so below that bound it changes by at most delta / 2
+per step: a node cannot pass from outside the contact zone (d >= delta)
+through the triangle (d = 0) in one step without ending some step inside the
+zone, where the penalty pushes it back.  A step that moves some node further
+(Origami Simulator's dynamics moves nodes fast while a fold starts) is
+checked instead by the crossing test of `barhinge.contact.crossing` between
+the states before and after it; a crossing raises `SolverDivergedError`
+naming the node and the triangle (reduce the time step).  The time step is
+bounded by the penalty's stiffness as well
 (`barhinge.contact.term.ContactTerm.stable_dt`).
 """
 
@@ -25,9 +28,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SolverDivergedError
+from . import crossing, penalty
 from .term import max_displacement
 
-#: Largest displacement of a node in one step, as a fraction of the contact distance.
+#: Largest displacement of a node in one step, as a fraction of the contact distance,
+#: below which no crossing test is needed (module doc).
 STEP_FRACTION = 0.25
 
 
@@ -50,22 +55,21 @@ def advance(state, k: int, run, args: tuple, fext_index: int) -> None:
     term.accept(None)  # dynamics has its own guard (module doc), not the static one
     loads = state.model.loads
     fext = np.empty_like(loads)
-    gc = np.empty_like(loads)
     before = np.empty_like(state.x)
     limit = STEP_FRACTION * term.delta
     call = list(args)
     call[0] = 1
     call[fext_index] = fext
+    x = state.x
     for _ in range(k):
-        gc[:] = 0.0
-        term.gradient(state.x, gc)
-        np.subtract(loads, gc, out=fext)
-        before[:] = state.x
+        term.update(x)
+        penalty.forces_with(x, term.pairs, term.k, term.delta, loads, fext)
+        np.copyto(before, x)
         run(*call)
-        moved = max_displacement(state.x, before)
-        if moved > limit:
-            node = int(np.argmax(np.linalg.norm(state.x - before, axis=1)))
-            raise SolverDivergedError(
-                f"explicit solver: node {node} moved {moved:.3g} in one step, more than "
-                f"{STEP_FRACTION:g} of the contact distance {term.delta:.3g}, so it could pass "
-                "through a layer; use a smaller time step (dt)")
+        if max_displacement(x, before) > limit:
+            node, tri = crossing.first_crossing(before, x, term.faces)
+            if node >= 0:
+                raise SolverDivergedError(
+                    f"explicit solver: node {node} passed through triangle {tri} in one step (it "
+                    f"moved {np.linalg.norm(x[node] - before[node]):.3g}, contact distance "
+                    f"{term.delta:.3g}); use a smaller time step (dt)")

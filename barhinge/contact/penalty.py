@@ -58,7 +58,7 @@ _DIR0 = np.array([2, 2, 3, 3, -1, -1, -1], dtype=np.int64)
 _DIR1 = np.array([3, -1, -1, -1, -1, -1, -1], dtype=np.int64)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def closest(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz):
     """Closest point of triangle (a, b, c) to p (Ericson 2005, sec. 5.1.5).
 
@@ -96,7 +96,7 @@ def closest(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz):
     return FACE, vb * den, vc * den
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def _setup(x, pairs, i, beta, e, r, nw):
     """Region, distance^2 and the arrays beta (4,), e (2, 3), r (3,) of pair i; nw[0] = #w."""
     p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
@@ -128,63 +128,146 @@ def _setup(x, pairs, i, beta, e, r, nw):
     return reg, o, j0, j1, r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _weights(x, p, a, b, c):
+    """Barycentric weights (la, lb, lc) of the closest point of triangle (a, b, c) to node p.
+
+    `closest` written to return the weights directly (the explicit pass's hot loop).
+    """
+    ax, ay, az = x[a, 0], x[a, 1], x[a, 2]
+    abx, aby, abz = x[b, 0] - ax, x[b, 1] - ay, x[b, 2] - az
+    acx, acy, acz = x[c, 0] - ax, x[c, 1] - ay, x[c, 2] - az
+    apx, apy, apz = x[p, 0] - ax, x[p, 1] - ay, x[p, 2] - az
+    d1 = abx * apx + aby * apy + abz * apz
+    d2 = acx * apx + acy * apy + acz * apz
+    if d1 <= 0.0 and d2 <= 0.0:
+        return 1.0, 0.0, 0.0
+    ab2 = abx * abx + aby * aby + abz * abz
+    abac = abx * acx + aby * acy + abz * acz
+    ac2 = acx * acx + acy * acy + acz * acz
+    # d3, d4 = ab . bp, ac . bp and d5, d6 = ab . cp, ac . cp from d1, d2 and the Gram entries
+    d3 = d1 - ab2
+    d4 = d2 - abac
+    if d3 >= 0.0 and d4 <= d3:
+        return 0.0, 1.0, 0.0
+    vc = d1 * d4 - d3 * d2
+    if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
+        t = d1 / (d1 - d3)
+        return 1.0 - t, t, 0.0
+    d5 = d1 - abac
+    d6 = d2 - ac2
+    if d6 >= 0.0 and d5 <= d6:
+        return 0.0, 0.0, 1.0
+    vb = d5 * d2 - d1 * d6
+    if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
+        t = d2 / (d2 - d6)
+        return 1.0 - t, 0.0, t
+    va = d3 * d6 - d5 * d4
+    if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
+        t = (d4 - d3) / ((d4 - d3) + (d5 - d6))
+        return 0.0, 1.0 - t, t
+    den = 1.0 / (va + vb + vc)
+    v = vb * den
+    w = vc * den
+    return 1.0 - v - w, v, w
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _offset(x, pairs, i):
+    """``r = x_p - q`` (q the closest point) and the weights of pair i."""
+    p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
+    la, lb, lc = _weights(x, p, a, b, c)
+    r0 = x[p, 0] - (la * x[a, 0] + lb * x[b, 0] + lc * x[c, 0])
+    r1 = x[p, 1] - (la * x[a, 1] + lb * x[b, 1] + lc * x[c, 1])
+    r2 = x[p, 2] - (la * x[a, 2] + lb * x[b, 2] + lc * x[c, 2])
+    return r0, r1, r2, la, lb, lc
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def distances(x, pairs, out):
     """Distance of every pair's node to its triangle; writes ``out`` (np,)."""
-    beta = np.empty(4)
-    e = np.empty((2, 3))
-    r = np.empty(3)
-    nw = np.empty(1, dtype=np.int64)
     for i in range(pairs.shape[0]):
-        dd = _setup(x, pairs, i, beta, e, r, nw)[4]
-        out[i] = np.sqrt(dd)
+        r0, r1, r2, _, _, _ = _offset(x, pairs, i)
+        out[i] = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def energy(x, pairs, k, delta):
     """Total penalty energy of the pairs (module doc), stiffness k, contact distance delta."""
-    beta = np.empty(4)
-    e = np.empty((2, 3))
-    r = np.empty(3)
-    nw = np.empty(1, dtype=np.int64)
     total = 0.0
     d2max = delta * delta
     for i in range(pairs.shape[0]):
-        dd = _setup(x, pairs, i, beta, e, r, nw)[4]
+        r0, r1, r2, _, _, _ = _offset(x, pairs, i)
+        dd = r0 * r0 + r1 * r1 + r2 * r2
         if dd < d2max:
             g = delta - np.sqrt(dd)
             total += 0.5 * k * g * g
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def gradient(x, pairs, k, delta, grad):
-    """Add dE/dx of every pair into ``grad`` (n, 3); return the largest force k (delta - d)."""
-    beta = np.empty(4)
-    e = np.empty((2, 3))
-    r = np.empty(3)
-    nw = np.empty(1, dtype=np.int64)
+    """Add dE/dx of every pair into ``grad`` (n, 3); return the largest force k (delta - d).
+
+    dE/dx_k = f' dD/dx_k = -k (delta - d) / d beta_k r with beta = (1, -la, -lb, -lc).
+    """
     d2max = delta * delta
     fmax = 0.0
     for i in range(pairs.shape[0]):
-        dd = _setup(x, pairs, i, beta, e, r, nw)[4]
+        r0, r1, r2, la, lb, lc = _offset(x, pairs, i)
+        dd = r0 * r0 + r1 * r1 + r2 * r2
         if dd >= d2max or dd <= 0.0:
             continue
         d = np.sqrt(dd)
-        # dE/dx_k = f' 2 beta_k r = -k (delta - d) / d beta_k r
-        s = -k * (delta - d) / d
-        if k * (delta - d) > fmax:
-            fmax = k * (delta - d)
-        for q in range(4):
-            node = pairs[i, q]
-            c = s * beta[q]
-            grad[node, 0] += c * r[0]
-            grad[node, 1] += c * r[1]
-            grad[node, 2] += c * r[2]
+        f = k * (delta - d)
+        if f > fmax:
+            fmax = f
+        s = -f / d
+        g0, g1, g2 = s * r0, s * r1, s * r2
+        p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
+        grad[p, 0] += g0
+        grad[p, 1] += g1
+        grad[p, 2] += g2
+        grad[a, 0] -= la * g0
+        grad[a, 1] -= la * g1
+        grad[a, 2] -= la * g2
+        grad[b, 0] -= lb * g0
+        grad[b, 1] -= lb * g1
+        grad[b, 2] -= lb * g2
+        grad[c, 0] -= lc * g0
+        grad[c, 1] -= lc * g1
+        grad[c, 2] -= lc * g2
     return fmax
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def forces_with(x, pairs, k, delta, loads, fext):
+    """``fext = loads - dE/dx`` (n, 3): the loads plus the penalty force (the explicit pass)."""
+    fext[:] = loads
+    for i in range(pairs.shape[0]):
+        r0, r1, r2, la, lb, lc = _offset(x, pairs, i)
+        dd = r0 * r0 + r1 * r1 + r2 * r2
+        if dd >= delta * delta or dd <= 0.0:
+            continue
+        d = np.sqrt(dd)
+        s = k * (delta - d) / d
+        g0, g1, g2 = s * r0, s * r1, s * r2
+        p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
+        fext[p, 0] += g0
+        fext[p, 1] += g1
+        fext[p, 2] += g2
+        fext[a, 0] -= la * g0
+        fext[a, 1] -= la * g1
+        fext[a, 2] -= la * g2
+        fext[b, 0] -= lb * g0
+        fext[b, 1] -= lb * g1
+        fext[b, 2] -= lb * g2
+        fext[c, 0] -= lc * g0
+        fext[c, 1] -= lc * g1
+        fext[c, 2] -= lc * g2
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def hessian_values(x, pairs, k, delta, vals):
     """144 COO values per pair (layout of `hessian_pattern`); zero for pairs out of contact.
 
@@ -255,7 +338,7 @@ def hessian_values(x, pairs, k, delta, vals):
                         vals[base + 3 * sa + sb] = hd[3 * qa + sa, 3 * qb + sb]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def hessian_pattern(pairs, rows, cols):
     """Row and column dofs of the 144 COO entries per pair written by `hessian_values`."""
     p = 0

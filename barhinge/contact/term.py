@@ -6,9 +6,9 @@ pairs (node p, triangle t not containing p) closer than the contact distance
 
 Neighbour list
 --------------
-The candidate pairs are those whose node lies in the triangle's box grown by
-``delta + skin`` (`barhinge.contact.grid`), found at a reference state
-x_ref.  As long as no node has moved more than ``skin / 2`` from x_ref, a
+The candidate pairs are those whose node lies closer than ``delta + skin`` to
+the triangle (found by the box test of `barhinge.contact.grid`, then the exact
+distance) at a reference state x_ref.  As long as no node has moved more than ``skin / 2`` from x_ref, a
 pair closer than ``delta`` now was closer than ``delta + skin`` at x_ref
 (the distance from a node to a triangle changes by at most the largest
 displacement of its four nodes, twice ``skin / 2``), so it is in the list:
@@ -27,9 +27,13 @@ from numba import njit
 from . import crossing, grid, penalty
 
 #: Default skin, relative to the contact distance.
-SKIN = 1.0
-#: Default penalty stiffness relative to the median bar stiffness of the model.
-STIFFNESS = 0.25
+SKIN = 0.5
+#: Default penalty stiffness relative to the median bar stiffness of the model.  At
+#: 0.25 (about the bars' own) the hinge moments of Origami Simulator's preset at 100 %
+#: pushed layers of the bird, boat and open sink bases through each other (the penalty
+#: holds at most k delta per pair); at 50 the explicit solver folds the bird and boat
+#: bases without intersection, at the price of a time step about 14 times smaller.
+STIFFNESS = 50.0
 
 
 @njit(cache=True)
@@ -89,7 +93,8 @@ class ContactTerm:
         self.build(x)
 
     def build(self, x: np.ndarray) -> None:
-        """Candidate pairs at ``x``: node in the triangle's box grown by delta + skin."""
+        """Candidate pairs at ``x``: node closer than delta + skin to the triangle (box test in the
+        hash, then the exact distance)."""
         x = np.ascontiguousarray(x, dtype=np.float64)
         if not np.all(np.isfinite(x)):
             self.pairs = np.zeros((0, 4), dtype=np.int64)
@@ -104,7 +109,9 @@ class ContactTerm:
         pairs = np.empty((m, 4), dtype=np.int64)
         grid.node_triangle_pairs(x, self.faces, self._lo, self._hi, h, start, items, mask, False,
                                  pairs)
-        self.pairs = pairs
+        d = np.empty(m)
+        penalty.distances(x, pairs, d)
+        self.pairs = np.ascontiguousarray(pairs[d < self.delta + self.skin])
         self.xref = x.copy()
         self.rebuilds += 1
 
