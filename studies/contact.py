@@ -2,13 +2,19 @@
 
 Each pattern (Origami Simulator's ``Bases/`` and the flat-foldable
 tessellations of ``Tessellations/`` under ``data/patterns``) is triangulated
-with ``barhinge.triangulate`` and folded from the flat sheet to 100 % on the
-default path (``barhinge.fold(scene)``, solver ``auto``) twice: without
-contact, and with the ``contact`` term (`barhinge.contact`: a node-to-triangle
+with ``barhinge.triangulate`` and folded from the flat sheet to 100 % with the
+explicit solver (Origami Simulator's damped dynamics, which with contact
+checks every step for a node passing through a layer,
+`barhinge.contact.dynamics`) twice: without contact, and with the ``contact``
+term (`barhinge.contact`: a node-to-triangle
 penalty keeping every node ``thickness`` from every triangle it does not
 belong to; Zhu & Filipov 2019, Proc. R. Soc. A 475, 20190366, for penalty
 contact in origami) at a thickness of ``thickness_rel`` times the sheet's
-size.  Every result carries ``Result.self_intersections`` (pairs of
+size and the default penalty stiffness.  Why explicit and not the default
+path: the default path's relaxation (kinetic-damping DR) takes steps that no
+energy test checks, and on the bird and square bases it carried layers
+through each other; Newton's line search is guarded by the contact term (a
+crossed trial state has infinite energy, `barhinge.contact.crossing`).  Every result carries ``Result.self_intersections`` (pairs of
 non-adjacent triangles that cross, `barhinge.contact.detect`), and its
 certificate refuses a self-intersecting state.
 
@@ -44,10 +50,11 @@ CONFIG = {
     "bases": list(BASES),
     "tessellations": list(TESSELLATIONS),
     "thickness_rel": 0.005,
-    "time_limit": 60.0,
+    "tol": 1e-8,
+    "max_steps": 1_000_000,
 }
-QUICK_CONFIG = {**CONFIG, "bases": ["squareBase", "waterbombBase"], "tessellations": [],
-                "time_limit": 20.0}
+QUICK_CONFIG = {**CONFIG, "bases": ["pinwheelBase", "waterbombBase"], "tessellations": [],
+                "max_steps": 100_000}
 
 #: Outcomes of a run, in report order.
 OUTCOMES = ("certified", "intersecting", "not_converged", "error")
@@ -60,8 +67,8 @@ def points(config: dict) -> list[dict]:
         for name in config[group]:
             for contact in (False, True):
                 out.append({"group": group, "pattern": f"{folder}/{name}.svg", "contact": contact,
-                            "thickness_rel": config["thickness_rel"],
-                            "time_limit": config["time_limit"]})
+                            "thickness_rel": config["thickness_rel"], "tol": config["tol"],
+                            "max_steps": config["max_steps"]})
     return out
 
 
@@ -81,7 +88,8 @@ def compute_point(point: dict) -> dict:
     t0 = time.perf_counter()
     try:
         scene = bh.Scene(mesh, percent=1.0, **kw)
-        res = bh.fold(scene, time_limit=point["time_limit"])
+        res = bh.fold(scene, solver="explicit", tol=point["tol"], max_steps=point["max_steps"],
+                      check_every=1000)
     except BarhingeError as exc:
         row.update(status="error", error=f"{type(exc).__name__}: {exc}", wall_s=time.perf_counter() - t0)
         return row
@@ -143,7 +151,7 @@ def report(doc: dict, out_dir) -> None:
         lines.append(f"| {r['pattern']} | {'yes' if r['contact'] else 'no'} | {outcome(r)} | "
                      f"{r['status']} | {r.get('intersections', '-')} | {fmt(r.get('max_depth_rel'), 2)} | "
                      f"{fmt(r.get('min_gap_rel'), 4)} | {fmt(r.get('wall_s'), 3)} | {note} |")
-    body = ("Each pattern folded from flat to 100 % on the default path, without and with the contact "
-            "term. Outcome: certified (converged, no self-intersection), intersecting (some pair of "
+    body = ("Each pattern folded from flat to 100 % with the explicit solver, without and with the "
+            "contact term. Outcome: certified (converged, no self-intersection), intersecting (some pair of "
             "non-adjacent triangles crosses), not_converged, error.\n\n" + "\n".join(lines) + "\n")
     write_report_md(out_dir, doc, body)
