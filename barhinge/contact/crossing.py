@@ -1,17 +1,15 @@
 """Did a step carry a node through a triangle?  (The static solvers' tunnelling guard.)
 
-Between an accepted state x_a and a trial state x_t, node p has crossed
-triangle T (not containing p) when
-
-* the segment x_a[p] -> x_t[p] crosses T at x_a or at x_t (the node moved
-  through a layer), or
-* the signed distance of p to T's plane changes sign between x_a and x_t
-  while p projects into T at both states (the layer moved through the node).
-
-This is a discrete approximation of continuous collision detection (exact
-CCD solves a cubic in time per pair: Provot, "Collision and self-collision
-handling in cloth model dedicated to design garments", 1997), exact for a
-step in which the triangle or the node stands still.  `ContactTerm` makes the
+Every node moves on the straight line x(tau) = x_a + tau (x_t - x_a), tau in
+[0, 1], from an accepted state x_a to a trial state x_t.  Node p crosses
+triangle T (not containing p) when the signed distance s(tau) of p to T's
+plane (a cubic in tau) changes sign at some tau where p lies inside T.  The
+cubic is sampled at ``SAMPLES + 1`` equally spaced tau; every sign change is
+bisected to its root and the inside test made there.  This is continuous
+collision detection (Provot, "Collision and self-collision handling in cloth
+model dedicated to design garments", Graphics Interface 1997, sec. 4, who
+solves the cubic exactly) with the cubic's roots found by sampling: two
+roots within one sample interval are missed.  `ContactTerm` makes the
 energy of a crossed trial state infinite, so a line search on the energy
 (Newton's, the relaxation's restarts) cuts the step instead of jumping through
 a layer.  Broad phase: triangle boxes over both states in the hash of
@@ -46,17 +44,44 @@ def _side(xp, x, a, b, c):
     return s, inside
 
 
-@njit(cache=True, inline="always")
-def _segment_crosses(p0, p1, x, a, b, c):
-    s0, _ = _side(p0, x, a, b, c)
-    s1, _ = _side(p1, x, a, b, c)
-    if not ((s0 > 0.0 and s1 < 0.0) or (s0 < 0.0 and s1 > 0.0)):
-        return False
-    t = s0 / (s0 - s1)
-    y = np.empty(3)
-    for k in range(3):
-        y[k] = p0[k] + t * (p1[k] - p0[k])
-    return _side(y, x, a, b, c)[1]
+#: Samples of the signed-distance cubic per step (module doc).
+SAMPLES = 8
+
+
+@njit(cache=True)
+def _at(xa, xt, tau, nodes, buf):
+    """Positions of ``nodes`` (4,) at tau into ``buf`` rows 0..3 (buf is (4, 3))."""
+    for q in range(4):
+        for k in range(3):
+            buf[q, k] = xa[nodes[q], k] + tau * (xt[nodes[q], k] - xa[nodes[q], k])
+
+
+@njit(cache=True)
+def _crosses(xa, xt, p, a, b, c, buf):
+    """Whether node p passes through triangle (a, b, c) on the straight path (module doc)."""
+    nodes = np.array([p, a, b, c])
+    _at(xa, xt, 0.0, nodes, buf)
+    s_prev = _side(buf[0], buf, 1, 2, 3)[0]
+    t_prev = 0.0
+    for i in range(1, SAMPLES + 1):
+        tau = i / SAMPLES
+        _at(xa, xt, tau, nodes, buf)
+        s_now = _side(buf[0], buf, 1, 2, 3)[0]
+        if (s_prev > 0.0 and s_now < 0.0) or (s_prev < 0.0 and s_now > 0.0):
+            lo, hi, s_lo = t_prev, tau, s_prev
+            for _ in range(30):
+                mid = 0.5 * (lo + hi)
+                _at(xa, xt, mid, nodes, buf)
+                s_mid = _side(buf[0], buf, 1, 2, 3)[0]
+                if (s_mid > 0.0) == (s_lo > 0.0):
+                    lo, s_lo = mid, s_mid
+                else:
+                    hi = mid
+            _at(xa, xt, 0.5 * (lo + hi), nodes, buf)
+            if _side(buf[0], buf, 1, 2, 3)[1]:
+                return True
+        s_prev, t_prev = s_now, tau
+    return False
 
 
 @njit(cache=True)
@@ -64,6 +89,7 @@ def _first_crossing(xa, xt, tri, lo, hi, h, start, items, mask):
     n = xa.shape[0]
     inv_h = 1.0 / h
     mark = np.full(tri.shape[0], -1, dtype=np.int64)
+    buf = np.empty((4, 3))
     for p in range(n):
         plo = np.minimum(xa[p], xt[p])
         phi = np.maximum(xa[p], xt[p])
@@ -88,12 +114,7 @@ def _first_crossing(xa, xt, tri, lo, hi, h, start, items, mask):
                         if (phi[0] < lo[t, 0] or plo[0] > hi[t, 0] or phi[1] < lo[t, 1]
                                 or plo[1] > hi[t, 1] or phi[2] < lo[t, 2] or plo[2] > hi[t, 2]):
                             continue
-                        if _segment_crosses(xa[p], xt[p], xt, a, b, c) or \
-                                _segment_crosses(xa[p], xt[p], xa, a, b, c):
-                            return p, t
-                        sa, ina = _side(xa[p], xa, a, b, c)
-                        st, int_ = _side(xt[p], xt, a, b, c)
-                        if ina and int_ and ((sa > 0.0 and st < 0.0) or (sa < 0.0 and st > 0.0)):
+                        if _crosses(xa, xt, p, a, b, c, buf):
                             return p, t
     return -1, -1
 
