@@ -3,7 +3,11 @@
 Scene: ``patterns.flat_sheet("right", 100)`` (10,201 nodes), the unit sheet
 laid out as an accordion of four layers (folded at x = 0.25, 0.5, 0.75, each
 layer ``0.8 thickness`` above the one below it), so every node is in contact
-with the layer next to it: the worst case of a flat-folded stack.  The model
+with the layer next to it.  Two stacks: ``aligned`` (the folds map nodes onto
+nodes, as a flat fold does: every node sits over a vertex of the next layer
+and is in contact with all the triangles around it, the worst case) and
+``offset`` (every other layer shifted by a third of a cell, so that a node
+sits over the interior of one or two triangles).  The model
 has all four terms of the Origami Simulator preset plus ``contact``.
 
 Timed on the same state, CPU time of this thread, minimum over ``--repeats``:
@@ -43,7 +47,7 @@ from barhinge.solvers.explicit import ExplicitState, run_steps
 GOAL = 0.5
 
 
-def stacked(n: int = 100, layers: int = 4, thickness: float = 0.002):
+def stacked(n: int = 100, layers: int = 4, thickness: float = 0.002, offset: bool = False):
     """Model of the accordion stack (module doc) and its state (model units)."""
     mesh = bh.triangulate(bh.patterns.flat_sheet("right", n))
     sc = bh.Scene(mesh, percent=0.0, terms=TERMS + ("contact",), thickness=thickness,
@@ -56,6 +60,8 @@ def stacked(n: int = 100, layers: int = 4, thickness: float = 0.002):
     x = v.copy()
     x[:, 0] = np.where(k % 2 == 0, u, w - u)
     x[:, 2] = k * 0.8 * thickness
+    if offset:
+        x[:, 1] += (k % 2) / (3.0 * n)
     return m, m.from_pattern_units(x)
 
 
@@ -74,7 +80,13 @@ def main():
     ap.add_argument("--steps", type=int, default=50)
     ap.add_argument("--only", choices=("rest", "contact", "none"))
     a = ap.parse_args()
-    m, x = stacked()
+    for offset in (False, True):
+        measure(a, offset)
+
+
+def measure(a, offset):
+    """Time the parts (module doc) on one stack and print them."""
+    m, x = stacked(offset=offset)
     st = ExplicitState(m)
     st.x[:] = x
     dt = min(m.dt, m.contact.stable_dt(m.masses, 0.9)) * 1e-3  # tiny: the state stays put
@@ -110,7 +122,7 @@ def main():
     t_step = cpu(step, a.repeats) / k
     t_build = cpu(lambda: m.contact.build(st.x), a.repeats)
     over = (t_step - t_rest) / t_rest
-    print(f"stacked fold: {m.n_nodes} nodes, {len(m.faces)} triangles, {len(m.contact.pairs)} "
+    print(f"{'offset' if offset else 'aligned'} stacked fold: {m.n_nodes} nodes, {len(m.faces)} triangles, {len(m.contact.pairs)} "
           f"candidate pairs, {n_active} in contact; load {os.getloadavg()[0]:.2f}")
     print(f"rest of the step     {1e3 * t_rest:8.3f} ms")
     print(f"contact pass         {1e3 * t_contact:8.3f} ms  ({100 * t_contact / t_rest:.1f} % of the rest)")

@@ -8,8 +8,9 @@ Verlet) update like every other force.
 
 No tunnelling in one step
 -------------------------
-After every step the largest nodal displacement is compared with a quarter
-of the contact distance delta.  The distance from a node to a triangle
+After every step the largest nodal displacement (``max |v| dt``: the step
+moves every node by v dt in both schemes) is compared with a quarter of the
+contact distance delta.  The distance from a node to a triangle
 changes by at most the sum of the largest displacements of the node and of
 the triangle's vertices, so below that bound it changes by at most delta / 2
 per step: a node cannot pass from outside the contact zone (d >= delta)
@@ -26,17 +27,17 @@ bounded by the penalty's stiffness as well
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from ..errors import SolverDivergedError
 from . import crossing, penalty
-from .term import max_displacement
 
 #: Largest displacement of a node in one step, as a fraction of the contact distance,
 #: below which no crossing test is needed (module doc).
 STEP_FRACTION = 0.25
 
 
-def advance(state, k: int, run, args: tuple, fext_index: int) -> None:
+def advance(state, k: int, run, args: tuple, fext_index: int, dt_index: int) -> None:
     """Take ``k`` explicit steps of ``state`` (an `ExplicitState`) with the contact force.
 
     Parameters
@@ -49,27 +50,40 @@ def advance(state, k: int, run, args: tuple, fext_index: int) -> None:
     args : tuple
         Its arguments; ``args[0]`` (the step count) is replaced by 1 and
         ``args[fext_index]`` (the external forces) by loads plus contact force.
-    fext_index : int
+    fext_index, dt_index : int
+        Positions in ``args`` of the external forces and of the time step (the
+        Verlet switch follows it).
     """
     term = state.model.contact
     term.accept(None)  # dynamics has its own guard (module doc), not the static one
     loads = state.model.loads
     fext = np.empty_like(loads)
-    before = np.empty_like(state.x)
     limit = STEP_FRACTION * term.delta
     call = list(args)
     call[0] = 1
     call[fext_index] = fext
-    x = state.x
+    x, v, dt, verlet = state.x, state.v, float(args[dt_index]), bool(args[dt_index + 1])
     for _ in range(k):
         term.update(x)
         penalty.forces_with(x, term.pairs, term.k, term.delta, loads, fext)
-        np.copyto(before, x)
         run(*call)
-        if max_displacement(x, before) > limit:
+        # the step's displacement: v dt in both schemes (Verlet sets v = (x' - x) / dt)
+        if max_speed(v) * dt > limit:
+            before = state.xprev if verlet else x - v * dt
             node, tri = crossing.first_crossing(before, x, term.faces)
             if node >= 0:
                 raise SolverDivergedError(
                     f"explicit solver: node {node} passed through triangle {tri} in one step (it "
                     f"moved {np.linalg.norm(x[node] - before[node]):.3g}, contact distance "
                     f"{term.delta:.3g}); use a smaller time step (dt)")
+
+
+@njit(cache=True)
+def max_speed(v):
+    """Largest |v_i| over the nodes."""
+    m = 0.0
+    for i in range(v.shape[0]):
+        s = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+        if s > m:
+            m = s
+    return np.sqrt(m)

@@ -483,13 +483,13 @@ class ExplicitState:
                 m._hinge_laws, m.hinge_law, self.hinge_lp[0], self.hinge_lp[1], self.peer_branch)
         if m.contact is not None:
             # ---- self-contact (barhinge.contact.dynamics): one step at a time with the
-            # penalty force added to the loads (args[6]) and the per-step displacement bound
+            # penalty force added to the loads (args[6]), dt args[19], the tunnelling check
             from ..contact import dynamics as _contact
 
             if self.parallel:
-                _contact.advance(self, k, run_steps_parallel, args + (self.acc,), 6)
+                _contact.advance(self, k, run_steps_parallel, args + (self.acc,), 6, 19)
             else:
-                _contact.advance(self, k, run_steps, args, 6)
+                _contact.advance(self, k, run_steps, args, 6, 19)
         elif self.parallel:
             run_steps_parallel(*args, self.acc)
         else:
