@@ -234,8 +234,9 @@ class Certificate:
         """The self-intersection line (none when it was not computed)."""
         if self.self_intersections is None:
             return []
-        return [f"self-intersect    {self.self_intersections} pairs of triangles "
-                f"(deepest {self.max_penetration:.3e})"]
+        line = (f"self-intersect    {self.self_intersections} pairs of triangles "
+                f"(deepest {self.max_penetration:.3e})")
+        return [line]
 
 
 # ---------------------------------------------------------------- scale

@@ -5,7 +5,10 @@ Total potential (model units):
     Pi(x) = sum_bars E_b + sum_fold_hinges E_h + sum_facet_hinges E_h
             + sum_faces E_t - f_ext . (x - x0)
 
-with the terms of `barhinge.terms.bars`, `.hinges` and `.faces`.  Hinge angles
+with the terms of `barhinge.terms.bars`, `.hinges` and `.faces`, plus the
+self-contact penalty of `barhinge.contact` when the scene names ``"contact"``
+(``Model.contact``; None otherwise, and then nothing of it is built or run).
+Hinge angles
 are tracked continuously against ``Model.hinge_state`` (the angles of the last
 accepted state, initially the rest angles); a solver calls `Model.track` after
 every accepted step so that a crease folded past +-180 deg stays on its branch.

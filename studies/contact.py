@@ -143,8 +143,8 @@ def run(config: dict, map_points) -> dict:
 
 def report(doc: dict, out_dir) -> None:
     """One table: pattern, contact, status, intersections, depth, gap."""
-    lines = ["| pattern | contact | outcome | status | intersecting pairs | deepest / size | "
-             "min gap / thickness | wall (s) | note |",
+    lines = [("| pattern | contact | outcome | status | intersecting pairs | deepest / size | "
+              "min gap / thickness | wall (s) | note |"),
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in doc["result"]["rows"]:
         note = str(r.get("reason") or r.get("error") or "").replace("|", "\\|")[:120]

@@ -6,7 +6,7 @@ import pytest
 import scipy.optimize
 
 import barhinge as bh
-from barhinge.contact import detect, grid, penalty
+from barhinge.contact import detect, penalty
 from barhinge.errors import SceneError
 from barhinge.scene import TERMS
 

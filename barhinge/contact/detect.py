@@ -31,8 +31,12 @@ from numba import njit
 
 from . import grid
 
-#: Default tolerance of touching, relative to the mean edge length of the mesh.
-EPS_REL = 1e-6
+#: Default tolerance of touching, relative to the mean edge length of the mesh.  The
+#: layers of a zero-thickness flat fold coincide up to the solver's accuracy: Origami
+#: Simulator's dynamics at tol 1e-8 left the layers of miura-ori.svg at 100 % crossing
+#: each other by 1e-7 of the sheet (1,183 pairs at 1e-6 of the mean edge), touching
+#: and not a fold through itself; the bird base's layers pass through by 6 % of it.
+EPS_REL = 1e-4
 
 
 @njit(cache=True, inline="always")

@@ -285,7 +285,7 @@ def hessian_values(x, pairs, k, delta, vals):
     d2max = delta * delta
     for i in range(pairs.shape[0]):
         o144 = 144 * i
-        reg, o, j0, j1, dd = _setup(x, pairs, i, beta, e, r, nw)
+        _, o, j0, j1, dd = _setup(x, pairs, i, beta, e, r, nw)
         if dd >= d2max or dd <= 0.0:
             for q in range(144):
                 vals[o144 + q] = 0.0

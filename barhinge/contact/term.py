@@ -129,9 +129,9 @@ class ContactTerm:
         """
         self.update(x)
         acc = self.accepted
-        if acc is not None and acc.shape == x.shape and np.all(np.isfinite(x)):
-            if crossing.first_crossing(acc, x, self.faces)[0] >= 0:
-                return float("inf")
+        if (acc is not None and acc.shape == x.shape and np.all(np.isfinite(x))
+                and crossing.first_crossing(acc, x, self.faces)[0] >= 0):
+            return float("inf")
         return float(penalty.energy(x, self.pairs, self.k, self.delta))
 
     def gradient(self, x: np.ndarray, out: np.ndarray) -> float:
