@@ -1,7 +1,7 @@
 """The contact force pass of the explicit solver (`barhinge.solvers.explicit`).
 
 Each step adds the penalty force at the positions of the start of the step
-(`barhinge.contact.penalty.gradient`, on the skin list of
+(`barhinge.contact.penalty.forces_with`, on the skin list of
 `barhinge.contact.term`) to the external loads and takes one step of the
 solver's own kernel, so the contact force enters the semi-implicit Euler (or
 Verlet) update like every other force.
