@@ -44,7 +44,10 @@ NAME = "contact"
 TITLE = "Self-contact: flat-foldable bases and tessellations at 100 % with and without contact"
 
 BASES = ("birdBase", "boatBase", "openSinkBase", "pinwheelBase", "squareBase", "waterbombBase")
-TESSELLATIONS = ("miura-ori", "waterbomb", "HexTriFlatFoldableTess")
+#: HexTriFlatFoldableTess (1,368 nodes) is left out: with contact the explicit solver's
+#: time step is about 14 times the preset's smaller and 300,000 steps (394 s on the
+#: shared 2-core machine) ended at residual 3e-3 with 53 intersecting pairs.
+TESSELLATIONS = ("miura-ori", "waterbomb")
 
 CONFIG = {
     "bases": list(BASES),
