@@ -153,7 +153,8 @@ class Certificate:
     self_intersections : int or None
         Pairs of non-adjacent triangles that intersect at the state
         (`barhinge.contact.detect`); None when not computed (a model without
-        triangles, a non-finite state).  A state with any is not converged.
+        triangles, a non-finite state).  A state with any is no valid fold
+        (`valid_fold`), whatever its status.
     max_penetration : float
         Largest penetration depth of those pairs (pattern length units; 0 when none).
     """
@@ -178,8 +179,18 @@ class Certificate:
 
     @property
     def converged(self) -> bool:
-        """``status == "converged"``."""
+        """``status == "converged"``: an equilibrium of the model to ``tol``."""
         return self.status == "converged"
+
+    @property
+    def valid_fold(self) -> bool:
+        """A converged equilibrium whose sheet does not pass through itself.
+
+        ``False`` when the state is not converged or any pair of non-adjacent
+        triangles intersects; an equilibrium of a model without the ``contact``
+        term may be one (layers are free to cross), which `lines` says.
+        """
+        return self.converged and not self.self_intersections
 
     def as_dict(self) -> dict:
         """Plain JSON-ready dict (NaN and inf become None), for writers."""
@@ -236,6 +247,9 @@ class Certificate:
             return []
         line = (f"self-intersect    {self.self_intersections} pairs of triangles "
                 f"(deepest {self.max_penetration:.3e})")
+        if self.self_intersections:
+            line += (": not a valid fold (layers pass through each other; name the 'contact' "
+                     "term with a thickness, or raise contact_stiffness if it is named)")
         return [line]
 
 
@@ -452,17 +466,13 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
             why = ": the loads do work on a rigid motion" if residual <= tol else ""
             parts.append(f"reaction {reaction:.3g} at the automatic supports > tol {tol:.3g}{why}")
         reason = "; ".join([reason] + parts if reason else parts)
-    # ---- self-contact (barhinge.contact): a state that intersects itself is no valid fold
+    # ---- self-contact (barhinge.contact): like the stability label, a separate verdict on the
+    # state: an equilibrium of the model that passes through itself is no valid fold
+    # (`Certificate.valid_fold`), whatever its residual; the status stays the equilibrium's
     from .contact.detect import of_model
 
     inter = of_model(model, x) if intersections is None else intersections
     n_int = None if inter is None else inter.count
-    if n_int and status == "converged":
-        status = "not converged"
-        hint = ("name the 'contact' term with a thickness" if getattr(model, "contact", None) is None
-                else "the penalty was overcome: raise contact_stiffness")
-        reason = (f"self-intersecting: {n_int} pairs of non-adjacent triangles intersect (deepest "
-                  f"{inter.max_depth:.3g}); {hint}")
     return Certificate(status, reason, residual, reaction, tol, fs, int(auto.sum()), label, n_neg,
                        n_zero, computed, low, ztol, max_strain, int(idx.size), n_int,
                        0.0 if inter is None else inter.max_depth)

@@ -94,6 +94,12 @@ class Result:
         return self.certificate.status
 
     @property
+    def valid_fold(self) -> bool:
+        """Converged, and no two non-adjacent triangles intersect (`self_intersections`)."""
+        inter = self.self_intersections
+        return self.status == "converged" and not (inter is not None and inter.count)
+
+    @property
     def average_vertex_error_percent(self) -> float:
         return 100.0 * self.average_vertex_error
 

@@ -204,7 +204,7 @@ def test_detection_matches_all_pairs_brute_force_on_a_crumpled_sheet():
     assert brute and set(map(tuple, found.pairs.tolist())) == brute
 
 
-def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one():
+def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one_as_a_fold():
     # flat fold of zero thickness: coincident layers touch, they do not cross
     r = bh.fold(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0),
                 solver="newton")
@@ -217,7 +217,9 @@ def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one():
     x = m.from_pattern_units(r.positions)
     inter = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
     cert = certify(m, x, tol=1e-6, intersections=inter)
-    assert cert.status == "not converged" and "self-intersecting" in cert.reason
+    # the equilibrium verdict stays the residual's; the fold verdict is refused
+    assert cert.status == "converged" and not cert.valid_fold
+    assert cert.self_intersections == 1 and "not a valid fold" in "\n".join(cert.lines())
 
 
 def test_scene_refuses_contact_without_thickness_and_thickness_without_contact():
@@ -277,3 +279,12 @@ def test_explicit_free_contact_event_conserves_momentum_and_energy():
     assert np.abs(p1 - p0).max() <= 1e-12 * np.abs(m.masses[1] * st.v).max() + 1e-15
     assert energy() == pytest.approx(e0, rel=1e-2)  # symplectic Euler: bounded error O(dt)
     assert 0.0 < closest < t * m.scale  # inside the contact zone, never through the layer
+
+
+def test_result_valid_fold_follows_the_intersections():
+    # a converged flat fold is a valid fold; the same result with a crossing pair is not
+    r = bh.fold(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0),
+                solver="newton")
+    assert r.valid_fold
+    r.self_intersections = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
+    assert r.status == "converged" and not r.valid_fold
