@@ -156,6 +156,13 @@ class Certificate:
         Largest ``|l / L0 - 1|`` over the bars (fraction).
     n_free : int
         Free components (the order of the free Hessian).
+    self_intersections : int or None
+        Pairs of non-adjacent triangles that intersect at the state
+        (`barhinge.contact.detect`); None when not computed (a model without
+        triangles, a non-finite state).  A state with any is no valid fold
+        (`valid_fold`), whatever its status.
+    max_penetration : float
+        Largest penetration depth of those pairs (pattern length units; 0 when none).
     """
 
     status: str
@@ -173,11 +180,23 @@ class Certificate:
     zero_tol: float
     max_bar_strain: float
     n_free: int
+    self_intersections: int | None = None
+    max_penetration: float = 0.0
 
     @property
     def converged(self) -> bool:
-        """``status == "converged"``."""
+        """``status == "converged"``: an equilibrium of the model to ``tol``."""
         return self.status == "converged"
+
+    @property
+    def valid_fold(self) -> bool:
+        """A converged equilibrium whose sheet does not pass through itself.
+
+        ``False`` when the state is not converged or any pair of non-adjacent
+        triangles intersects; an equilibrium of a model without the ``contact``
+        term may be one (layers are free to cross), which `lines` says.
+        """
+        return self.converged and not self.self_intersections
 
     def as_dict(self) -> dict:
         """Plain JSON-ready dict (NaN and inf become None), for writers."""
@@ -199,6 +218,8 @@ class Certificate:
             kw[k] = np.nan if kw.get(k) is None else float(kw[k])
         kw["lowest_eigenvalues"] = tuple(np.nan if e is None else float(e)
                                          for e in kw.get("lowest_eigenvalues") or ())
+        kw["max_penetration"] = float(kw.get("max_penetration") or 0.0)
+        kw.setdefault("self_intersections", None)
         return cls(**{k: kw[k] for k in cls.__dataclass_fields__})
 
     def lines(self) -> list[str]:
@@ -224,7 +245,18 @@ class Certificate:
             "supports)",
             f"stability         {stab}",
             f"max |bar strain|  {self.max_bar_strain:.3e}",
-        ]
+        ] + self._contact_lines()
+
+    def _contact_lines(self) -> list[str]:
+        """The self-intersection line (none when it was not computed)."""
+        if self.self_intersections is None:
+            return []
+        line = (f"self-intersect    {self.self_intersections} pairs of triangles "
+                f"(deepest {self.max_penetration:.3e})")
+        if self.self_intersections:
+            line += (": not a valid fold (layers pass through each other; name the 'contact' "
+                     "term with a thickness, or raise contact_stiffness if it is named)")
+        return [line]
 
 
 # ---------------------------------------------------------------- scale
@@ -350,7 +382,7 @@ def _stability(k, n_free: int):
 
 def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, gradient=None,
             hessian=None, fixed=None, scale: float | None = None,
-            stability: bool = True) -> Certificate:
+            stability: bool = True, intersections=None) -> Certificate:
     """The certificate of state ``x`` of ``model`` (module doc).
 
     Parameters
@@ -378,6 +410,9 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
         Force scale; default :func:`force_scale`.
     stability : bool
         Compute the stability (False: ``"not computed (not requested)"``).
+    intersections : barhinge.contact.Intersections, optional
+        The state's self-intersections if already found
+        (`barhinge.contact.detect.of_model` by default).
 
     Returns
     -------
@@ -443,5 +478,13 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
             parts.append(f"the state is unstable: {n_neg} negative mode(s) of the free Hessian, "
                          f"lowest {low[0]:.3g}, so it is near a saddle of the energy, not a minimum")
         reason = "; ".join([reason] + parts if reason else parts)
+    # ---- self-contact (barhinge.contact): like the stability label, a separate verdict on the
+    # state: an equilibrium of the model that passes through itself is no valid fold
+    # (`Certificate.valid_fold`), whatever its residual; the status stays the equilibrium's
+    from .contact.detect import of_model
+
+    inter = of_model(model, x) if intersections is None else intersections
+    n_int = None if inter is None else inter.count
     return Certificate(status, reason, residual, reaction, tol, fs, int(auto.sum()), label, n_neg,
-                       n_zero, computed, low, ztol, max_strain, int(idx.size))
+                       n_zero, computed, low, ztol, max_strain, int(idx.size), n_int,
+                       0.0 if inter is None else inter.max_depth)

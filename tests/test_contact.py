@@ -1,0 +1,290 @@
+"""Self-contact (barhinge.contact): kernels against finite differences, closed forms of a
+folded crease, force balance through contact, detection, and no change without the term."""
+
+import numpy as np
+import pytest
+import scipy.optimize
+
+import barhinge as bh
+from barhinge.contact import detect, penalty
+from barhinge.errors import SceneError
+from barhinge.scene import TERMS
+
+CONTACT = TERMS + ("contact",)
+
+
+def _blocks(v):
+    h = np.zeros((12, 12))
+    for qa in range(4):
+        for qb in range(4):
+            o = 9 * (4 * qa + qb)
+            h[3 * qa:3 * qa + 3, 3 * qb:3 * qb + 3] = v[o:o + 9].reshape(3, 3)
+    return h
+
+
+def test_penalty_gradient_and_hessian_match_finite_differences_in_every_region():
+    rng = np.random.default_rng(0)
+    pairs = np.array([[0, 1, 2, 3]])
+    seen = set()
+    for _ in range(400):
+        x = rng.normal(size=(4, 3))
+        x[0] = x[1:].mean(axis=0) + rng.normal(size=3) * rng.choice([0.1, 0.5, 1.5])
+        seen.add(penalty.closest(*x[0], *x[1], *x[2], *x[3])[0])
+        d = np.empty(1)
+        penalty.distances(x, pairs, d)
+        k, delta = 2.0, 1.5 * d[0]
+        g = np.zeros((4, 3))
+        penalty.gradient(x, pairs, k, delta, g)
+        v = np.empty(144)
+        penalty.hessian_values(x, pairs, k, delta, v)
+        h = _blocks(v)
+        assert np.array_equal(h, h.T)
+        step = 1e-6
+        gf = np.zeros(12)
+        hf = np.zeros((12, 12))
+        for i in range(12):
+            xp = x.reshape(-1).copy()
+            xm = x.reshape(-1).copy()
+            xp[i] += step
+            xm[i] -= step
+            xp, xm = xp.reshape(4, 3), xm.reshape(4, 3)
+            gf[i] = (penalty.energy(xp, pairs, k, delta) - penalty.energy(xm, pairs, k, delta)) / (2 * step)
+            gp, gm = np.zeros((4, 3)), np.zeros((4, 3))
+            penalty.gradient(xp, pairs, k, delta, gp)
+            penalty.gradient(xm, pairs, k, delta, gm)
+            hf[:, i] = (gp - gm).reshape(-1) / (2 * step)
+        assert np.abs(gf - g.reshape(-1)).max() <= 1e-6 * np.abs(g).max()
+        assert np.abs(hf - h).max() <= 1e-5 * np.abs(h).max()
+    assert seen == set(range(7))  # face, three edges, three vertices
+
+
+def test_penalty_is_zero_beyond_the_contact_distance():
+    x = np.array([[0.2, 0.2, 0.3], [0, 0, 0], [1, 0, 0], [0, 1, 0.0]])
+    pairs = np.array([[0, 1, 2, 3]])
+    assert penalty.energy(x, pairs, 1.0, 0.29) == 0.0
+    assert penalty.energy(x, pairs, 1.0, 0.5) == pytest.approx(0.5 * 0.2 ** 2)
+
+
+def test_model_contact_gradient_and_hessian_match_finite_differences():
+    sc = bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0,
+                  terms=CONTACT, thickness=0.3)
+    m = bh.Model(sc)
+    rng = np.random.default_rng(1)
+    x = m.x0.copy()
+    # fold the right half over the left, 0.1 above it: every far node in contact
+    right = x[:, 0] > 1e-9
+    x[right, 0] *= -1.0
+    x[right, 2] += 0.1 * m.scale
+    x += 1e-3 * rng.normal(size=x.shape)
+    assert len(m.contact.active(x)) >= 2
+    g = m.gradient(x)
+    h = m.hessian(x).toarray()
+    assert np.array_equal(h, h.T)
+    step = 1e-6
+    for i in range(3 * m.n_nodes):
+        xp, xm = x.copy().reshape(-1), x.copy().reshape(-1)
+        xp[i] += step
+        xm[i] -= step
+        gfd = (m.energy(xp.reshape(-1, 3)) - m.energy(xm.reshape(-1, 3))) / (2 * step)
+        assert gfd == pytest.approx(g.reshape(-1)[i], abs=1e-6 * np.abs(g).max())
+        col = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).reshape(-1) / (2 * step)
+        assert np.abs(col - h[:, i]).max() <= 1e-5 * np.abs(h).max()
+
+
+def _diagonal_crease():
+    """Unit square creased (valley, 180 deg) along its diagonal 0-2: two rigid triangles."""
+    v = [(0, 0), (1, 0), (1, 1), (0, 1)]
+    edges = [(0, 1), (0, 2), (0, 3), (1, 2), (2, 3)]
+    asg = ["B", "V", "B", "B", "B"]
+    ang = [0, np.pi, 0, 0, 0]
+    return bh.CreasePattern(np.array(v, float), np.array(edges), np.array(asg), np.array(ang),
+                            [[0, 1, 2], [0, 2, 3]], source="diagonal").validate()
+
+
+@pytest.mark.parametrize("solver", ["newton", "relax", "auto"])
+def test_single_crease_at_100_percent_stops_with_its_layers_thickness_apart(solver):
+    t = 0.02
+    sc = bh.Scene(_diagonal_crease(), percent=1.0, terms=CONTACT, thickness=t,
+                  contact_stiffness=20.0)
+    r = bh.fold(sc, solver=solver, tol=1e-9)
+    assert r.status == "converged" and r.self_intersections.count == 0
+    m = bh.Model(sc)
+    # closed form: rigid triangles opened by alpha; each wing node lies w sin(alpha) from the
+    # other triangle, E(alpha) = 1/2 k_h alpha^2 + 2 * 1/2 k (delta - w sin alpha)^2
+    w = np.sqrt(0.5) * m.scale
+    kh, k, delta = m.hinge_k[0], m.contact.k, m.contact.delta
+    alpha = scipy.optimize.brentq(
+        lambda a: kh * a - 2 * k * (delta - w * np.sin(a)) * w * np.cos(a), 1e-9, 0.5)
+    theta = r.fold_angles[1]
+    assert theta == pytest.approx(np.pi - alpha, abs=2e-5)
+    # the gap: thickness minus the penalty's stated accuracy F / k, F the contact force
+    x = m.from_pattern_units(r.positions)
+    d = m.contact.distances(x)
+    gaps = np.sort(d)[:2] / m.scale
+    force = kh * alpha / (2 * w * np.cos(alpha))  # per wing node, from the moment balance
+    assert gaps == pytest.approx(t - force / k / m.scale, rel=1e-4)
+    assert abs(gaps[0] - t) <= 0.01 * t  # stiffness 20: the layers are t apart to 1 %
+    # and the geometry: the crease opens by the angle whose sine is the gap over the wing's arm
+    assert np.sin(np.pi - theta) == pytest.approx(gaps[0] * m.scale / w, rel=1e-4)
+
+
+def _stacked_flaps(opening):
+    """`_diagonal_crease` with triangle (0, 1, 2) turned about the crease to ``opening`` rad
+    above triangle (0, 2, 3) (node 1 at height sin(opening) / sqrt 2 over the other flap)."""
+    pat = _diagonal_crease()
+    v = np.c_[pat.vertices, np.zeros(4)]
+    axis = np.array([1.0, 1.0, 0.0]) / np.sqrt(2.0)
+    mid = 0.5 * (v[0] + v[2])
+    arm = v[1] - mid  # perpendicular to the axis, length 1 / sqrt 2
+    phi = np.pi - opening
+    v[1] = mid + np.cos(phi) * arm + np.sin(phi) * np.cross(axis, arm)
+    return bh.CreasePattern(v, pat.edges, pat.assignments, pat.fold_angles, pat.faces,
+                            source="stacked flaps")
+
+
+@pytest.mark.parametrize("solver", ["newton", "relax"])
+def test_two_stacked_flaps_pressed_together_carry_the_load_through_contact(solver):
+    t = 0.02
+    pat = _stacked_flaps(np.arcsin(0.015 * np.sqrt(2.0)))  # node 1 0.015 from the other flap
+    up = np.sign(pat.vertices[1, 2])
+    # a penalty about as stiff as the bars (0.25 of them), so that the gap visibly closes
+    probe = bh.Model(bh.Scene(pat, terms=("bars", "faces", "contact"), thickness=t,
+                              contact_stiffness=0.25))
+    k = probe.contact.k
+    load = 0.4 * k * t * probe.scale  # P / (2 k) = 0.2 delta: the gap closes by a fifth
+    sc = bh.Scene(pat, percent=1.0, terms=("bars", "faces", "contact"), thickness=t,
+                  contact_stiffness=0.25, supports=[0, 2, 3], loads={1: (0.0, 0.0, -up * load)})
+    r = bh.fold(sc, solver=solver, tol=1e-10)
+    assert r.status == "converged" and r.self_intersections.count == 0
+    m = bh.Model(sc)
+    x = m.from_pattern_units(r.positions)
+    # no hinge: the load is carried by the two node-triangle pairs only; virtual work on the
+    # opening alpha, E = P w sin(alpha) + k (delta - w sin(alpha))^2, gives each pair P / 2
+    d = np.sort(m.contact.distances(x))[:2]
+    # (to 1e-4: the closed form takes the flaps rigid, the bars give by about 1e-5)
+    assert d == pytest.approx(m.contact.delta - load / (2 * k), rel=1e-4)
+    # force balance: the contact force on the loaded node and the reactions of the supports
+    gc = np.zeros_like(x)
+    m.contact.gradient(x, gc)
+    assert np.abs(gc.sum(axis=0)).max() <= 1e-12 * load  # action and reaction
+    g = m.gradient(x)
+    # the supports of the lower flap react the whole load: sum of reactions = -sum of loads
+    assert g[[0, 2, 3]].sum(axis=0) == pytest.approx([0.0, 0.0, up * load], abs=1e-8 * load)
+    assert abs(-gc[1, 2] * up) > 0.4 * load  # node 1 is pushed back by contact ...
+    assert m.energy_terms(x)["contact"] == pytest.approx(2 * 0.5 * k * (load / (2 * k)) ** 2,
+                                                         rel=1e-4)
+
+
+def test_detection_finds_a_constructed_crossing_with_its_depth():
+    x = np.array([[0, 0, 0], [2, 0, 0], [0, 2, 0],
+                  [0.5, 0.2, -0.1], [0.5, 0.8, -0.1], [0.5, 0.5, 0.3]], float)
+    found = detect.find(x, [[0, 1, 2], [3, 4, 5]])
+    assert found.pairs.tolist() == [[0, 1]]
+    # T2's vertices lie -0.1, -0.1, +0.3 from T1's plane; T1's -0.5, 1.5, -0.5 from T2's
+    assert found.max_depth == pytest.approx(0.1)
+    x[5, 2] = -0.05  # T2 wholly below T1: no crossing
+    assert detect.find(x, [[0, 1, 2], [3, 4, 5]]).count == 0
+
+
+def test_detection_matches_all_pairs_brute_force_on_a_crumpled_sheet():
+    mesh = bh.triangulate(bh.patterns.flat_sheet("right", 8))
+    tri = np.asarray(mesh.faces)
+    rng = np.random.default_rng(3)
+    x = mesh.vertices_3d.copy()
+    x[:, 2] = 0.3 * rng.normal(size=len(x))
+    x[:, :2] += 0.05 * rng.normal(size=(len(x), 2))
+    found = detect.find(x, tri, eps=1e-9)
+    brute = set()
+    for s in range(len(tri)):
+        for t in range(s + 1, len(tri)):
+            if set(tri[s]) & set(tri[t]):
+                continue
+            if detect.pair_depth(x, tri, s, t, 1e-9) >= 0:
+                brute.add((s, t))
+    assert brute and set(map(tuple, found.pairs.tolist())) == brute
+
+
+def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one_as_a_fold():
+    # flat fold of zero thickness: coincident layers touch, they do not cross
+    r = bh.fold(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0),
+                solver="newton")
+    assert r.self_intersections.count == 0 and r.status == "converged"
+    assert r.certificate.self_intersections == 0
+    # a state pushed through itself is not a valid fold, whatever its residual
+    from barhinge.certificate import certify
+
+    m = bh.Model(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0))
+    x = m.from_pattern_units(r.positions)
+    inter = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
+    cert = certify(m, x, tol=1e-6, intersections=inter)
+    # the equilibrium verdict stays the residual's; the fold verdict is refused
+    assert cert.status == "converged" and not cert.valid_fold
+    assert cert.self_intersections == 1 and "not a valid fold" in "\n".join(cert.lines())
+
+
+def test_scene_refuses_contact_without_thickness_and_thickness_without_contact():
+    mesh = bh.triangulate(bh.patterns.single_crease())
+    with pytest.raises(SceneError, match="thickness"):
+        bh.Scene(mesh, terms=CONTACT)
+    with pytest.raises(SceneError, match="contact"):
+        bh.Scene(mesh, thickness=0.01)
+    with pytest.raises(SceneError, match="thickness"):
+        bh.Scene(mesh, terms=CONTACT, thickness=-1.0)
+    assert bh.Model(bh.Scene(mesh)).contact is None  # nothing of it built without the term
+
+
+def test_without_contact_results_are_bit_identical_to_main():
+    """sha256 (first 16 hex digits) of results computed by main at 6c8c925, before contact."""
+    import hashlib
+
+    def sha(a):
+        return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()[:16]
+
+    def scene():
+        return bh.Scene(bh.triangulate(bh.patterns.miura(2, 2)), percent=0.9)
+
+    assert sha(bh.fold(scene(), solver="explicit", steps=300).positions) == "ffab9e1b0d28f5cd"
+    assert sha(bh.fold(scene(), solver="newton").positions) == "48e545ae42f473f4"
+    m = bh.Model(scene())
+    x = m.x0 + 0.01 * np.sin(np.arange(m.x0.size)).reshape(-1, 3)
+    assert sha(np.r_[m.energy(x), m.gradient(x).ravel(), m.hessian(x).data]) == "b5777b98707331ed"
+
+
+def test_explicit_free_contact_event_conserves_momentum_and_energy():
+    from barhinge.solvers.explicit import ExplicitState
+
+    t = 0.02
+    pat = _stacked_flaps(np.arcsin(2.5 * t * np.sqrt(2.0)))  # node 1 2.5 t above the other flap
+    sc = bh.Scene(pat, terms=("bars", "faces", "contact"), thickness=t)
+    m = bh.Model(sc)
+    m.bar_damping[:] = 0.0  # a free, undamped event
+    st = ExplicitState(m)
+    normal = np.array([0.0, 0.0, -np.sign(pat.vertices[1, 2])])
+    dt = min(m.dt, m.contact.stable_dt(m.masses, 0.9))
+    st.v[1] = 0.02 * m.scale * normal / (dt * 50)  # reaches the layer in about 100 steps
+
+    def energy():
+        return m.energy(st.x) + st.kinetic()
+
+    p0 = (m.masses[:, None] * st.v).sum(axis=0)
+    e0 = energy()
+    touched, closest = 0.0, np.inf
+    for _ in range(60):
+        st.advance(10, dt, False)
+        touched = max(touched, m.energy_terms(st.x)["contact"])
+        closest = min(closest, m.contact.distances(st.x).min(initial=np.inf))
+    p1 = (m.masses[:, None] * st.v).sum(axis=0)
+    assert touched > 0.0  # the node met the layer ...
+    assert (st.v[1] - st.v[[0, 2, 3]].mean(axis=0)) @ normal < 0.0  # ... and bounced off it
+    assert np.abs(p1 - p0).max() <= 1e-12 * np.abs(m.masses[1] * st.v).max() + 1e-15
+    assert energy() == pytest.approx(e0, rel=1e-2)  # symplectic Euler: bounded error O(dt)
+    assert 0.0 < closest < t * m.scale  # inside the contact zone, never through the layer
+
+
+def test_result_valid_fold_follows_the_intersections():
+    # a converged flat fold is a valid fold; the same result with a crossing pair is not
+    r = bh.fold(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0),
+                solver="newton")
+    assert r.valid_fold
+    r.self_intersections = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
+    assert r.status == "converged" and not r.valid_fold
