@@ -212,3 +212,21 @@ def test_newton_folds_a_51x51_box_pleat_from_flat():
     pattern = bh.load(data_dir() / "patterns" / "origami-simulator" / "assets" / "Pleating" / "BoxPleatPyramid.fold")
     result = bh.fold(bh.Scene(bh.triangulate(pattern), percent=0.6), solver="newton")
     assert result.converged and result.info["residual"] <= 1e-10
+
+
+def test_lowest_mode_is_reproducible_call_to_call():
+    # ARPACK without a start vector draws a fresh random one per call: the escape
+    # direction from a saddle then differed in its last bits between runs (hypar at
+    # 100 % folded to different states in two processes); a fixed v0 makes it exact
+    import scipy.sparse as sp
+
+    from barhinge.solvers.newton import _lowest_mode
+
+    n = 400
+    a = sp.random(n, n, density=0.02, random_state=2)
+    k = (a + a.T + sp.diags(np.linspace(-1.0, 5.0, n))).tocsc()
+    (l1, v1), (l2, v2) = _lowest_mode(k, 2.0), _lowest_mode(k, 2.0)
+    assert l1 == l2 and np.array_equal(v1, v2)
+    # and it is the lowest eigenpair (dense reference)
+    w, _ = np.linalg.eigh(k.toarray())
+    assert abs(l1 - w[0]) <= 1e-9 * abs(w).max()

@@ -45,6 +45,27 @@ from .rigid import check_balanced, components_of, minimal_supports, rigid_modes
 DENSE_LIMIT = 3000
 
 
+def lanczos_start(n: int) -> np.ndarray:
+    """A fixed start vector for ARPACK's Lanczos iteration (`scipy.sparse.linalg.eigsh` ``v0``).
+
+    Without ``v0`` ARPACK draws a new random start vector on every call, so the
+    eigenvectors (and a Newton iterate that leaves a saddle along one) differ in
+    their last bits from run to run, and a fold's outcome with them.  A seeded
+    normal vector is reproducible and, unlike a constant vector, not orthogonal
+    to the antisymmetric modes of a symmetric sheet.
+
+    Parameters
+    ----------
+    n : int
+        Order of the matrix.
+
+    Returns
+    -------
+    ndarray (n,)
+    """
+    return np.random.default_rng(20260101).standard_normal(n)
+
+
 def _loads(model) -> np.ndarray:
     f = getattr(model, "loads", None)
     if f is None:
@@ -478,7 +499,8 @@ def eigenmodes(model, x=None, k: int = 10, supports: str = "none"):
         # shift-invert just below the spectrum: the k eigenvalues nearest sigma
         diag = np.abs(kmat.diagonal())
         sigma = -1e-6 * float(diag.max())
-        vals, vecs = eigsh(kmat.tocsc(), k=k, sigma=sigma, which="LM")
+        vals, vecs = eigsh(kmat.tocsc(), k=k, sigma=sigma, which="LM",
+                           v0=lanczos_start(kmat.shape[0]))
         order = np.argsort(vals)
         vals, vecs = vals[order], vecs[:, order]
     modes = np.zeros((k, 3 * n))
@@ -513,7 +535,8 @@ def count_mechanisms(model, x=None, rtol: float = 1e-9, supports: str = "none",
         vals = scipy.linalg.eigvalsh(kmat.toarray())
         lam_max = float(np.max(np.abs(vals)))
     else:
-        lam_max = float(eigsh(kmat, k=1, which="LA", return_eigenvectors=False)[0])
+        lam_max = float(eigsh(kmat, k=1, which="LA", return_eigenvectors=False,
+                                  v0=lanczos_start(kmat.shape[0]))[0])
         vals, _ = eigenmodes(model, x, k, supports)
         if np.count_nonzero(np.abs(vals) <= rtol * lam_max) == len(vals):
             raise SolverDidNotConvergeError(

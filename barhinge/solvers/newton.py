@@ -77,7 +77,7 @@ from scipy.sparse.linalg import ArpackNoConvergence, LinearOperator, eigsh
 from .. import options
 from ..errors import SceneError, SolverDidNotConvergeError
 from .factorization import Cholesky
-from .linear import SolverClock, StaticProblem, shifted_factor
+from .linear import SolverClock, StaticProblem, lanczos_start, shifted_factor
 from .rigid import check_balanced
 
 
@@ -155,14 +155,15 @@ def _lowest_mode(k, tau: float, chol: Cholesky | None = None):
     # default of 10 n restarts, and 50 n on the retry, spent minutes on a
     # 6,000-unknown sheet (rose.svg) whose lowest eigenvalues cluster
     try:
-        vals, vecs = eigsh(k, k=1, sigma=sigma, which="LM", maxiter=LANCZOS_MAXITER, OPinv=opinv)
+        vals, vecs = eigsh(k, k=1, sigma=sigma, which="LM", maxiter=LANCZOS_MAXITER, OPinv=opinv,
+                           v0=lanczos_start(k.shape[0]))
     except ArpackNoConvergence:
         # a cluster of (nearly) equal lowest eigenvalues, as many mechanisms
         # give, slows single-vector Lanczos; any vector of the cluster escapes
         # as well, so ask for a few with a wider Krylov space
         try:
             vals, vecs = eigsh(k, k=4, sigma=sigma, which="LM", ncv=min(k.shape[0] - 1, 60),
-                               maxiter=2 * LANCZOS_MAXITER, OPinv=opinv)
+                               maxiter=2 * LANCZOS_MAXITER, OPinv=opinv, v0=lanczos_start(k.shape[0]))
         except ArpackNoConvergence as exc:
             raise SolverDidNotConvergeError(
                 f"Newton: the lowest mode of an indefinite tangent stiffness ({k.shape[0]} unknowns) "
