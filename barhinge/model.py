@@ -29,12 +29,29 @@ FOLD_ASSIGNMENTS = frozenset("MV")
 FACET_ASSIGNMENTS = frozenset("FJ")
 
 
-def _wing(face: np.ndarray, u: int, v: int) -> int:
-    """The vertex of triangle ``face`` that is neither u nor v."""
-    for w in face:
-        if w != u and w != v:
-            return int(w)
-    raise AssertionError("triangle without a third vertex")
+def _edge_faces(mesh, tri: np.ndarray) -> np.ndarray:
+    """`CreasePattern.edge_faces` of a triangle mesh, vectorised (n_edges, 2).
+
+    Each directed triangle side (a, b) is looked up among the directed edges
+    ``(u, v) -> (e, 0)`` and ``(v, u) -> (e, 1)`` by one sort; a side that is
+    no edge, or two faces on one side of an edge, sends the mesh to
+    ``mesh.edge_faces()``, which raises its `PatternError` naming the face or
+    edge.  The Python loop of ``edge_faces`` cost about 0.3 s at 10k nodes,
+    more than the rest of the build.
+    """
+    edges = mesh.edges
+    ne, nv = edges.shape[0], int(mesh.n_vertices)
+    key = np.concatenate([edges[:, 0] * nv + edges[:, 1], edges[:, 1] * nv + edges[:, 0]])
+    order = np.argsort(key, kind="stable")
+    skey = key[order]
+    side = (tri * nv + np.roll(tri, -1, axis=1)).reshape(-1)
+    pos = np.minimum(np.searchsorted(skey, side), max(2 * ne - 1, 0))
+    slot = order[pos]  # e for side 0, ne + e for side 1
+    if ne == 0 or not np.array_equal(skey[pos], side) or np.bincount(slot, minlength=2 * ne).max() > 1:
+        return mesh.edge_faces()  # raises, naming the face or edge
+    out = np.full(2 * ne, -1, dtype=np.int64)
+    out[slot] = np.repeat(np.arange(tri.shape[0], dtype=np.int64), 3)
+    return out.reshape(2, ne).T.copy()
 
 
 def _face_panel(mesh) -> np.ndarray | None:
@@ -87,30 +104,23 @@ class Model:
         self.terms = tuple(scene.terms)
 
         edges = mesh.edges
-        ef = mesh.edge_faces()
         tri = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+        ef = _edge_faces(mesh, tri)
         elen = np.linalg.norm(x0[edges[:, 1]] - x0[edges[:, 0]], axis=1)
 
-        fold, facet = [], []
-        for e in range(mesh.n_edges):
-            f0, f1 = ef[e]
-            if f0 < 0 or f1 < 0:
-                continue
-            a = mesh.assignments[e]
-            if a in FOLD_ASSIGNMENTS:
-                fold.append(e)
-            elif a in FACET_ASSIGNMENTS:
-                facet.append(e)
+        interior = (ef[:, 0] >= 0) & (ef[:, 1] >= 0)
+        assign = np.asarray(mesh.assignments)
+        fold = np.flatnonzero(interior & np.isin(assign, list(FOLD_ASSIGNMENTS)))
+        facet = np.flatnonzero(interior & np.isin(assign, list(FACET_ASSIGNMENTS)))
 
         def hinge_rows(ids):
-            out = np.zeros((len(ids), 4), dtype=np.int64)
-            for r, e in enumerate(ids):
-                u, v = int(edges[e, 0]), int(edges[e, 1])
-                out[r] = (u, v, _wing(tri[ef[e, 0]], u, v), _wing(tri[ef[e, 1]], u, v))
-            return out
+            # (u, v, wl, wr): the wing of a triangle is its vertex sum less the axis ends
+            u, v = edges[ids, 0], edges[ids, 1]
+            tsum = tri.sum(axis=1)
+            wl = tsum[ef[ids, 0]] - u - v
+            wr = tsum[ef[ids, 1]] - u - v
+            return np.ascontiguousarray(np.stack([u, v, wl, wr], axis=1), dtype=np.int64)
 
-        fold = np.asarray(fold, dtype=np.int64)
-        facet = np.asarray(facet, dtype=np.int64)
         fold_h, facet_h = hinge_rows(fold), hinge_rows(facet)
         area = 0.5 * np.linalg.norm(
             np.cross(x0[tri[:, 1]] - x0[tri[:, 0]], x0[tri[:, 2]] - x0[tri[:, 0]]), axis=1
@@ -182,9 +192,10 @@ class Model:
         law_b = spec["bars"]
         self.bar_law = np.full(len(self.bars), law_b[0], dtype=np.int64)
         self.bar_law_p = np.tile(np.array(law_b[1:], float), (len(self.bars), 1))
-        per_hinge = [spec["fold_hinges"] if f else spec["facet_hinges"] for f in self.hinge_is_fold]
-        self.hinge_law = np.array([c[0] for c in per_hinge], dtype=np.int64)
-        self.hinge_law_p = np.array([c[1:] for c in per_hinge], float).reshape(-1, 2)
+        fold_c, facet_c = np.array(spec["fold_hinges"], float), np.array(spec["facet_hinges"], float)
+        per_hinge = np.where(self.hinge_is_fold[:, None], fold_c[None, :], facet_c[None, :])
+        self.hinge_law = per_hinge[:, 0].astype(np.int64)
+        self.hinge_law_p = np.ascontiguousarray(per_hinge[:, 1:3]).reshape(-1, 2)
         self._bar_laws = bool(np.any(self.bar_law != _laws.BAR_LINEAR))
         self._hinge_laws = bool(np.any(self.hinge_law != _laws.HINGE_LINEAR))
 
