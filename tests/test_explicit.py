@@ -212,7 +212,7 @@ def test_step_kernel_force_is_the_model_gradient(parallel):
 def test_fast_arctangent_matches_libm():
     from numba import njit
 
-    from barhinge.solvers.explicit import _atan2
+    from barhinge.terms.dihedral import atan2 as _atan2
 
     @njit
     def many(y, x, out):

@@ -45,136 +45,53 @@ from ..errors import OptionError, SceneError, SolverDivergedError
 from ..model import Model
 from ..scene import Scene
 from ..result import build_result
+from ..terms import bars as _bars
+from ..terms import dihedral as _dihedral
+from ..terms import faces as _faces
 from ..terms.dihedral import TWO_PI
 
 
-# Cephes atan (S. L. Moshier): atan(t) = t + t z P(z) / Q(z), z = t^2, |t| <= 0.66,
-# relative error below 2e-16; MOREBITS = pi/4 - fl(pi/4) restores the rounding of pi/4.
-_AP0, _AP1, _AP2, _AP3, _AP4 = (-8.750608600031904122785e-1, -1.615753718733365076637e1,
-                                -7.500855792314704667340e1, -1.228866684490136173410e2,
-                                -6.485021904942025371773e1)
-_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = (2.485846490142306297962e1, 1.650270098316988542046e2,
-                                4.328810604912902668951e2, 4.853903996359136964868e2,
-                                1.945506571482613964425e2)
-_MOREBITS = 6.123233995736765886130e-17
 #: LLVM fast-math flags of the element loops: fused multiply-add only (no
 #: reassociation, no finite-math assumptions, so NaN still reaches the divergence check)
 _FASTMATH = {"contract"}
-_PI = np.pi
-_PIO2 = 0.5 * np.pi
-_PIO4 = 0.25 * np.pi
 #: Origami Simulator's thetaCalc shader: a hinge angle that changes by more than
 #: this (rad) in one step has crossed +-180 deg and is moved by 2 pi
 _PEER_JUMP = 5.0
 
 
 @njit(cache=True, inline="always")
-def _atan2(y, x):
-    """``atan2(y, x)`` in (-pi, pi], within 2 ulp of libm's, about twice as fast here.
-
-    Reduction: t = min(|x|, |y|) / max(|x|, |y|) in [0, 1]; above 0.66 the
-    identity atan t = pi/4 + atan((t - 1) / (t + 1)) (computed in one division
-    from |x|, |y|); then pi/2 - . when |y| > |x|, pi - . when x < 0, the sign of
-    y.  Returns 0 for y = x = 0.  The explicit step evaluates about seven of
-    these per node (one per hinge, two per face), half its time with libm's.
-    """
-    ax = abs(x)
-    ay = abs(y)
-    swap = ay > ax
-    lo = ax if swap else ay
-    hi = ay if swap else ax
-    if hi == 0.0:
-        return 0.0
-    big = lo > 0.66 * hi
-    if big:
-        t = (lo - hi) / (lo + hi)
-    else:
-        t = lo / hi
-    z = t * t
-    p = (((_AP0 * z + _AP1) * z + _AP2) * z + _AP3) * z + _AP4
-    q = ((((z + _AQ0) * z + _AQ1) * z + _AQ2) * z + _AQ3) * z + _AQ4
-    r = t + t * (z * p / q)
-    if big:
-        r = _PIO4 + (r + 0.5 * _MOREBITS)
-    if swap:
-        r = _PIO2 - r + _MOREBITS
-    if x < 0.0:
-        r = _PI - r + 2.0 * _MOREBITS
-    if y < 0.0:
-        r = -r
-    return r
-
-
-@njit(cache=True, inline="always")
 def _bar(x, vel, bars, bar_k, bar_rest, bar_c, b, g, laws, law, lp1, lp2):
-    """Add minus the force of bar b (spring and damper, `barhinge.terms.bars`) into ``g`` (n, 3).
+    """Add minus the force of bar b (spring and damper, `barhinge.terms.bars.add_damped`) into ``g`` (n, 3).
 
     ``laws``: some bar has a non-linear law (`barhinge.laws`, codes ``law`` with
     parameters ``lp1``, ``lp2``); otherwise Hooke's law of the peer.
     """
     i, j = bars[b, 0], bars[b, 1]
-    d0 = x[j, 0] - x[i, 0]
-    d1 = x[j, 1] - x[i, 1]
-    d2 = x[j, 2] - x[i, 2]
-    ln = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    d0, d1, d2, ln = _bars.vector(x, i, j)
     if laws:
         f = _laws.bar_force_over_length(law[b], ln, bar_rest[b], bar_k[b], lp1[b], lp2[b])
     else:
-        f = bar_k[b] * (ln - bar_rest[b]) / ln
-    c = bar_c[b]
-    g0 = f * d0 + c * (vel[j, 0] - vel[i, 0])
-    g1 = f * d1 + c * (vel[j, 1] - vel[i, 1])
-    g2 = f * d2 + c * (vel[j, 2] - vel[i, 2])
-    g[j, 0] += g0
-    g[j, 1] += g1
-    g[j, 2] += g2
-    g[i, 0] -= g0
-    g[i, 1] -= g1
-    g[i, 2] -= g2
+        f = _bars.hooke_over_length(ln, bar_k[b], bar_rest[b])
+    _bars.add_damped(vel, i, j, f, d0, d1, d2, bar_c[b], g)
 
 
 @njit(cache=True, inline="always")
 def _hinge(x, hinges, hinge_k, hinge_target, theta, h, g, laws, law, lp1, lp2, peer):
     """Add the gradient of hinge h into ``g`` (n, 3) and update its tracked angle ``theta[h]``.
 
-    The angle and gradient of `barhinge.terms.dihedral` (Ghassaei's n/h form),
-    with ``atan2(y / |e|, x)`` written ``atan2(y, x |e|)`` (`_atan2`) and one
-    reciprocal of ``|e|^2``.  A hinge whose wing is collinear with its axis contributes
-    nothing and keeps its angle.  ``laws``: some hinge has a non-linear law
-    (`barhinge.laws.fold_moment`); otherwise the peer's linear spring.
-    ``peer``: track the angle by Origami Simulator's rule (a jump d = raw -
-    theta[h] below -5 rad gains 2 pi, above 5 rad loses 2 pi, once); otherwise
-    by the nearest branch (d reduced to [-pi, pi)).
+    The angle and gradient of `barhinge.terms.dihedral` (`frame`,
+    `add_gradient`: Ghassaei's n/h form).  A hinge whose wing is collinear
+    with its axis contributes nothing and keeps its angle.  ``laws``: some
+    hinge has a non-linear law (`barhinge.laws.fold_moment`); otherwise the
+    peer's linear spring.  ``peer``: track the angle by Origami Simulator's
+    rule (a jump d = raw - theta[h] below -5 rad gains 2 pi, above 5 rad loses
+    2 pi, once); otherwise by the nearest branch (d reduced to [-pi, pi)).
     """
     u, v, wl, wr = hinges[h, 0], hinges[h, 1], hinges[h, 2], hinges[h, 3]
-    e0 = x[v, 0] - x[u, 0]
-    e1 = x[v, 1] - x[u, 1]
-    e2 = x[v, 2] - x[u, 2]
-    a0 = x[wr, 0] - x[u, 0]
-    a1 = x[wr, 1] - x[u, 1]
-    a2 = x[wr, 2] - x[u, 2]
-    b0 = x[v, 0] - x[wl, 0]
-    b1 = x[v, 1] - x[wl, 1]
-    b2 = x[v, 2] - x[wl, 2]
-    # m = r_ij x e (right face), n = e x r_kl (left face)
-    m0 = a1 * e2 - a2 * e1
-    m1 = a2 * e0 - a0 * e2
-    m2 = a0 * e1 - a1 * e0
-    n0 = e1 * b2 - e2 * b1
-    n1 = e2 * b0 - e0 * b2
-    n2 = e0 * b1 - e1 * b0
-    ee = e0 * e0 + e1 * e1 + e2 * e2
-    mm = m0 * m0 + m1 * m1 + m2 * m2
-    nn = n0 * n0 + n1 * n1 + n2 * n2
-    if ee <= 0.0 or mm <= 0.0 or nn <= 0.0:
+    fr = _dihedral.frame(x, u, v, wl, wr)
+    if not fr[0]:
         return
-    le = np.sqrt(ee)
-    # theta = atan2((n x m) . e_hat, -(n . m)), moved to the branch nearest theta[h]
-    c0 = n1 * m2 - n2 * m1
-    c1 = n2 * m0 - n0 * m2
-    c2 = n0 * m1 - n1 * m0
-    raw = _atan2(c0 * e0 + c1 * e1 + c2 * e2, -(n0 * m0 + n1 * m1 + n2 * m2) * le)
-    d = raw - theta[h]
+    d = fr[1] - theta[h]
     if peer:
         if d < -_PEER_JUMP:
             d += TWO_PI
@@ -188,108 +105,24 @@ def _hinge(x, hinges, hinge_k, hinge_target, theta, h, g, laws, law, lp1, lp2, p
         moment = _laws.fold_moment(law[h], th, hinge_target[h], hinge_k[h], lp1[h], lp2[h])
     else:
         moment = hinge_k[h] * (th - hinge_target[h])
-    # one division for 1/|m|^2, 1/|n|^2 and 1/|e|^2 (model units keep the product in range)
-    r = 1.0 / (mm * nn * ee)
-    si = moment * le * (nn * ee * r)
-    sl = -moment * le * (mm * ee * r)
-    inv_ee = mm * nn * r
-    t1 = (a0 * e0 + a1 * e1 + a2 * e2) * inv_ee
-    t2 = (b0 * e0 + b1 * e1 + b2 * e2) * inv_ee
-    gi0 = si * m0
-    gi1 = si * m1
-    gi2 = si * m2
-    gl0 = sl * n0
-    gl1 = sl * n1
-    gl2 = sl * n2
-    g[u, 0] += (t1 - 1.0) * gi0 - t2 * gl0
-    g[u, 1] += (t1 - 1.0) * gi1 - t2 * gl1
-    g[u, 2] += (t1 - 1.0) * gi2 - t2 * gl2
-    g[v, 0] += (t2 - 1.0) * gl0 - t1 * gi0
-    g[v, 1] += (t2 - 1.0) * gl1 - t1 * gi1
-    g[v, 2] += (t2 - 1.0) * gl2 - t1 * gi2
-    g[wl, 0] += gl0
-    g[wl, 1] += gl1
-    g[wl, 2] += gl2
-    g[wr, 0] += gi0
-    g[wr, 1] += gi1
-    g[wr, 2] += gi2
+    _dihedral.add_gradient(g, u, v, wl, wr, moment, fr)
 
 
 @njit(cache=True, inline="always")
 def _face(x, faces, face_k, face_rest, t, g):
     """Add the gradient of the three corner springs of face t into ``g`` (n, 3).
 
-    Energy `barhinge.terms.faces`: sum over corners of 1/2 k (alpha - alpha0)^2.
-    With the edge vectors p_ab = x_b - x_a, p_bc, p_ca and N = p_ca x p_ab
-    (twice the area times the unit normal, the same cross product at every
-    corner, s = |N|):
-
-    * alpha_a = atan2(s, -p_ab . p_ca), alpha_b = atan2(s, -p_bc . p_ab),
-      alpha_c = pi - alpha_a - alpha_b (a plane triangle);
-    * the in-plane edge normal u_e = (N x p_e) / (s |p_e|^2) gives
-      d alpha_a / d x_b = -u_ab, d alpha_a / d x_c = -u_ca (and cyclically), so
-      with f = k (alpha - alpha0) at each corner
-
-      dE/dx_a = u_ab (f_a - f_b) + u_ca (f_a - f_c),
-      dE/dx_b = u_ab (f_b - f_a) + u_bc (f_b - f_c),
-      dE/dx_c = u_ca (f_c - f_a) + u_bc (f_c - f_b).
-
-    Two arctangents (`_atan2`), one square root and one division per face.  A
-    collapsed face (s = 0) contributes nothing.
+    Energy `barhinge.terms.faces`: sum over corners of 1/2 k (alpha - alpha0)^2,
+    through its `frame` and `add_gradient` (two arctangents, one square root
+    and one division per face).  A collapsed face (s = 0) contributes nothing.
     """
     a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
-    pab0 = x[b, 0] - x[a, 0]
-    pab1 = x[b, 1] - x[a, 1]
-    pab2 = x[b, 2] - x[a, 2]
-    pbc0 = x[c, 0] - x[b, 0]
-    pbc1 = x[c, 1] - x[b, 1]
-    pbc2 = x[c, 2] - x[b, 2]
-    pca0 = x[a, 0] - x[c, 0]
-    pca1 = x[a, 1] - x[c, 1]
-    pca2 = x[a, 2] - x[c, 2]
-    w0 = pca1 * pab2 - pca2 * pab1
-    w1 = pca2 * pab0 - pca0 * pab2
-    w2 = pca0 * pab1 - pca1 * pab0
-    s2 = w0 * w0 + w1 * w1 + w2 * w2
-    if s2 <= 0.0:
+    fr = _faces.frame(x, a, b, c)
+    if not fr[0]:
         return
-    s = np.sqrt(s2)
-    ang_a = _atan2(s, -(pab0 * pca0 + pab1 * pca1 + pab2 * pca2))
-    ang_b = _atan2(s, -(pbc0 * pab0 + pbc1 * pab1 + pbc2 * pab2))
-    ang_c = np.pi - ang_a - ang_b
     kt = face_k[t]
-    fa = kt * (ang_a - face_rest[t, 0])
-    fb = kt * (ang_b - face_rest[t, 1])
-    fc = kt * (ang_c - face_rest[t, 2])
-    lab = pab0 * pab0 + pab1 * pab1 + pab2 * pab2
-    lbc = pbc0 * pbc0 + pbc1 * pbc1 + pbc2 * pbc2
-    lca = pca0 * pca0 + pca1 * pca1 + pca2 * pca2
-    # one division for 1 / (s |p_e|^2) of the three edges
-    r = 1.0 / (s * lab * lbc * lca)
-    sab = r * lbc * lca
-    sbc = r * lab * lca
-    sca = r * lab * lbc
-    uab0 = sab * (w1 * pab2 - w2 * pab1)
-    uab1 = sab * (w2 * pab0 - w0 * pab2)
-    uab2 = sab * (w0 * pab1 - w1 * pab0)
-    ubc0 = sbc * (w1 * pbc2 - w2 * pbc1)
-    ubc1 = sbc * (w2 * pbc0 - w0 * pbc2)
-    ubc2 = sbc * (w0 * pbc1 - w1 * pbc0)
-    uca0 = sca * (w1 * pca2 - w2 * pca1)
-    uca1 = sca * (w2 * pca0 - w0 * pca2)
-    uca2 = sca * (w0 * pca1 - w1 * pca0)
-    dab = fa - fb
-    dbc = fb - fc
-    dca = fc - fa
-    g[a, 0] += uab0 * dab - uca0 * dca
-    g[a, 1] += uab1 * dab - uca1 * dca
-    g[a, 2] += uab2 * dab - uca2 * dca
-    g[b, 0] += ubc0 * dbc - uab0 * dab
-    g[b, 1] += ubc1 * dbc - uab1 * dab
-    g[b, 2] += ubc2 * dbc - uab2 * dab
-    g[c, 0] += uca0 * dca - ubc0 * dbc
-    g[c, 1] += uca1 * dca - ubc1 * dbc
-    g[c, 2] += uca2 * dca - ubc2 * dbc
+    _faces.add_gradient(g, a, b, c, kt * (fr[1] - face_rest[t, 0]), kt * (fr[2] - face_rest[t, 1]),
+                        kt * (fr[3] - face_rest[t, 2]), fr)
 
 
 @njit(cache=True, inline="always")
@@ -470,6 +303,14 @@ class ExplicitState:
         # law parameters as contiguous columns (`Model.bar_law_p`, `Model.hinge_law_p`)
         self.bar_lp = [np.ascontiguousarray(model.bar_law_p[:, c]) for c in (0, 1)]
         self.hinge_lp = [np.ascontiguousarray(model.hinge_law_p[:, c]) for c in (0, 1)]
+        # what `_state_checks` reads: pattern edges, their rest lengths, vertex degrees, triangles
+        mesh = model.scene.mesh
+        self.edges = np.ascontiguousarray(mesh.edges, dtype=np.int64)
+        self.edge_l0 = np.linalg.norm(model.x0[self.edges[:, 1]] - model.x0[self.edges[:, 0]], axis=1)
+        degree = np.bincount(self.edges.reshape(-1), minlength=model.n_nodes).astype(np.float64)
+        self.inv_degree = np.divide(1.0, degree, out=np.zeros_like(degree), where=degree > 0)
+        self.tri = np.ascontiguousarray(np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3))
+        self.check_grad = np.zeros_like(self.x)
         if parallel:
             # one gradient accumulator per numba thread (see run_steps_parallel)
             self.acc = np.zeros((numba.get_num_threads(), model.n_nodes, 3))
@@ -490,11 +331,79 @@ class ExplicitState:
     def kinetic(self) -> float:
         return float(0.5 * np.sum(self.model.masses[:, None] * self.v * self.v))
 
+    def checks(self) -> tuple:
+        """`_state_checks` at the current state; ``check_grad`` holds the conservative gradient after."""
+        m = self.model
+        _on_branch(m, self.theta, lambda x: m.gradient(x, out=self.check_grad), self.x)
+        return _state_checks(self.x, self.v, m.masses, self.edges, self.edge_l0, self.inv_degree, self.tri,
+                             m.face_areas, self.check_grad, self.free)
 
-def _divergence(model, st, e_start, energy_limit, max_strain, min_area, tri_area0, rises,
-                growth_checks):
-    """Raise `SolverDivergedError` if the state is blowing up; return the potential and total energy.
 
+@njit(cache=True)
+def _state_checks(x, v, masses, edges, edge_l0, inv_degree, tri, tri_area0, g, free):
+    """The per-check measures of a running solve, in one compiled pass (no allocation but ``n``).
+
+    Parameters
+    ----------
+    x, v : (n, 3) positions and velocities; masses : (n,)
+    edges : (ne, 2) pattern edges, edge_l0 : (ne,) their rest lengths;
+    inv_degree : (n,) 1 / (edges at the vertex), 0 at a vertex on no edge;
+    tri : (nt, 3) triangles, tri_area0 : (nt,) their rest areas;
+    g : (n, 3) the conservative gradient at ``x``; free : (n, 3) 1.0 where free.
+
+    Returns
+    -------
+    tuple
+        ``(bad, worst, strain, tmin, ratio, vertex_strain, kinetic, gmax)``:
+        the first node with a non-finite position (-1 if none); the edge of
+        largest |l / L0 - 1| (the first such) and its signed strain; the
+        triangle of smallest area over rest area (the first such) and that
+        ratio; the mean over vertices of Origami Simulator's vertex strain
+        (`barhinge.model.vertex_mean` of |l / L0 - 1|); the kinetic energy
+        1/2 sum m |v|^2; the largest |g| over free components.
+    """
+    n = x.shape[0]
+    bad = -1
+    for i in range(n):
+        if not (np.isfinite(x[i, 0]) and np.isfinite(x[i, 1]) and np.isfinite(x[i, 2])):
+            bad = i
+            break
+    acc = np.zeros(n)
+    worst, strain, big = 0, 0.0, -1.0
+    for e in range(edges.shape[0]):
+        i, j = edges[e, 0], edges[e, 1]
+        se = _bars.vector(x, i, j)[3] / edge_l0[e] - 1.0
+        a = abs(se)
+        if a > big:
+            worst, strain, big = e, se, a
+        acc[i] += a
+        acc[j] += a
+    vs = 0.0
+    for i in range(n):
+        vs += acc[i] * inv_degree[i]
+    tmin, ratio = 0, np.inf
+    for t in range(tri.shape[0]):
+        p, q, r = tri[t, 0], tri[t, 1], tri[t, 2]
+        u0, u1, u2 = x[q, 0] - x[p, 0], x[q, 1] - x[p, 1], x[q, 2] - x[p, 2]
+        w0, w1, w2 = x[r, 0] - x[p, 0], x[r, 1] - x[p, 1], x[r, 2] - x[p, 2]
+        c0, c1, c2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
+        rt = 0.5 * np.sqrt(c0 * c0 + c1 * c1 + c2 * c2) / tri_area0[t]
+        if rt < ratio:
+            tmin, ratio = t, rt
+    ke = 0.0
+    gmax = 0.0
+    for i in range(n):
+        ke += masses[i] * (v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2])
+        for c in range(3):
+            if free[i, c] != 0.0 and abs(g[i, c]) > gmax:
+                gmax = abs(g[i, c])
+    return bad, worst, strain, tmin, ratio, vs / max(n, 1), 0.5 * ke, gmax
+
+
+def _divergence(model, st, checks, ep, e_start, energy_limit, max_strain, min_area, rises, growth_checks):
+    """Raise `SolverDivergedError` if the state is blowing up; return the total energy.
+
+    ``checks`` is `_state_checks` at the state, ``ep`` its potential energy.
     Blow-up is (a) a non-finite position, (b) a bar strained past
     ``max_strain`` *while* the total (potential + kinetic) energy has risen at
     each of the last ``growth_checks`` checks (``rises`` counts them), (c) a
@@ -504,40 +413,31 @@ def _divergence(model, st, e_start, energy_limit, max_strain, min_area, tri_area
     strain alone is not: violent folds of Origami Simulator's own runs pass
     through 50-64 % bar strain in their first few hundred steps and recover.
     """
-    x = st.x
+    bad, worst, strain, t, ratio, _, ke, _ = checks
     hint = ("try a smaller time step (dt_factor), a lower fold percent, stiffer faces "
             "or fold in stages (percent continuation)")
-    bad = np.flatnonzero(~np.isfinite(x).all(axis=1))
-    if bad.size:
+    if bad >= 0:
         raise SolverDivergedError(
-            f"explicit solver diverged at step {st.step}: node {int(bad[0])} has non-finite position; {hint}"
+            f"explicit solver diverged at step {st.step}: node {bad} has non-finite position; {hint}"
         )
-    edges = model.scene.mesh.edges
-    strain = model.bar_strain(x)
-    worst = int(np.argmax(np.abs(strain)))
-    if abs(strain[worst]) > max_strain and rises >= growth_checks:
+    if abs(strain) > max_strain and rises >= growth_checks:
         raise SolverDivergedError(
-            f"explicit solver diverged at step {st.step}: edge {worst} (nodes {edges[worst].tolist()}) "
-            f"strained {100 * strain[worst]:.1f} % (limit {100 * max_strain:.0f} %) while the total "
-            f"energy rose at each of the last {rises} checks; {hint}"
+            f"explicit solver diverged at step {st.step}: edge {worst} (nodes "
+            f"{model.scene.mesh.edges[worst].tolist()}) strained {100 * strain:.1f} % (limit "
+            f"{100 * max_strain:.0f} %) while the total energy rose at each of the last {rises} checks; {hint}"
         )
-    tri = np.asarray(model.scene.mesh.faces).reshape(-1, 3)
-    area = 0.5 * np.linalg.norm(np.cross(x[tri[:, 1]] - x[tri[:, 0]], x[tri[:, 2]] - x[tri[:, 0]]), axis=1)
-    ratio = area / tri_area0
-    t = int(np.argmin(ratio))
-    if ratio[t] < min_area:
+    if ratio < min_area:
         raise SolverDivergedError(
-            f"explicit solver diverged at step {st.step}: triangle {t} (nodes {tri[t].tolist()}) "
-            f"collapsed to {ratio[t]:.2e} of its rest area; {hint}"
+            f"explicit solver diverged at step {st.step}: triangle {t} (nodes {st.tri[t].tolist()}) "
+            f"collapsed to {ratio:.2e} of its rest area; {hint}"
         )
-    ep = _on_branch(model, st.theta, model.energy, x)
-    total = ep + st.kinetic()
+    total = ep + ke
     if not np.isfinite(total) or total > energy_limit * e_start:
         raise SolverDivergedError(
             f"explicit solver diverged at step {st.step}: total energy {total:.3e} grew past "
             f"{energy_limit:g} x its start value {e_start:.3e} (worst edge {worst}); {hint}"
         )
-    return ep, total
+    return total
 
 
 def solve(scene_or_model, *, max_steps=100_000, tol=1e-6, steps=None, check_every=100,
@@ -627,20 +527,21 @@ def solve(scene_or_model, *, max_steps=100_000, tol=1e-6, steps=None, check_ever
                 nxt = r
                 break
         st.advance(nxt - st.step, dt, verlet)
-        ep, total = _divergence(model, st, max(abs(e_start), e_floor), energy_limit, max_strain,
-                                min_area, model.face_areas, rises, growth_checks)
+        checks = st.checks()
+        kinetic = checks[6]
+        ep = _on_branch(model, st.theta, model.energy, st.x) if checks[0] < 0 else np.nan
+        total = _divergence(model, st, checks, ep, max(abs(e_start), e_floor), energy_limit, max_strain,
+                            min_area, rises, growth_checks)
         # consecutive checks at which the total energy rose above round-off
         rises = rises + 1 if total - e_last > 1e-9 * max(abs(total), e_floor) else 0
         e_last = total
-        g = _on_branch(model, st.theta, model.gradient, st.x)
-        g[model.fixed_dofs] = 0.0
-        residual = float(np.abs(g).max(initial=0.0)) / fs
-        ke = st.kinetic() / (fs * radius)
+        residual = float(checks[7]) / fs
+        ke = kinetic / (fs * radius)
         hist["step"].append(st.step)
         hist["residual"].append(residual)
         hist["kinetic"].append(ke)
         hist["energy"].append(ep)
-        hist["avg_vertex_error"].append(float(model.vertex_strain(st.x).mean()))
+        hist["avg_vertex_error"].append(float(checks[5]))
         if st.step in record:
             snaps[st.step] = model.to_pattern_units(st.x)
         if bar is not None:
@@ -649,7 +550,7 @@ def solve(scene_or_model, *, max_steps=100_000, tol=1e-6, steps=None, check_ever
         elif callable(progress):
             progress(st.step, residual)
         if callback is not None:
-            callback(st.x, {"step": st.step, "residual": residual, "kinetic": st.kinetic(),
+            callback(st.x, {"step": st.step, "residual": residual, "kinetic": kinetic,
                             "hinge_state": st.theta})
         if steps is None and residual < tol and ke < tol:
             converged = True

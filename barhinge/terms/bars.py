@@ -21,15 +21,51 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, inline="always")
+def vector(x, i, j):
+    """``(d0, d1, d2, l)``: the bar vector ``x_j - x_i`` and its length."""
+    d0 = x[j, 0] - x[i, 0]
+    d1 = x[j, 1] - x[i, 1]
+    d2 = x[j, 2] - x[i, 2]
+    return d0, d1, d2, np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+
+
+@njit(cache=True, inline="always")
+def hooke_over_length(ln, k, rest):
+    """``U'(l) / l = k (l - L) / l`` of the linear bar (the gradient on node j is this times d)."""
+    return k * (ln - rest) / ln
+
+
+@njit(cache=True, inline="always")
+def add_pair(g, i, j, g0, g1, g2):
+    """Add ``(g0, g1, g2)`` to node j's row of ``g`` (n, 3) and subtract it from node i's."""
+    g[j, 0] += g0
+    g[j, 1] += g1
+    g[j, 2] += g2
+    g[i, 0] -= g0
+    g[i, 1] -= g1
+    g[i, 2] -= g2
+
+
+@njit(cache=True, inline="always")
+def add_damped(vel, i, j, f, d0, d1, d2, c, g):
+    """Add bar (i, j)'s ``f d + c (v_j - v_i)`` into ``g``: spring and damper.
+
+    ``f = U'(l) / l`` and ``d = x_j - x_i`` (`vector`); ``c`` the damping coefficient.
+
+    The viscous force on node i of bar (i, j) is ``c (v_j - v_i)``: Origami
+    Simulator's damping on the full relative velocity of the bar's two nodes,
+    so ``g`` holds minus the total force.  The fused explicit step inlines this.
+    """
+    add_pair(g, i, j, f * d0 + c * (vel[j, 0] - vel[i, 0]), f * d1 + c * (vel[j, 1] - vel[i, 1]),
+             f * d2 + c * (vel[j, 2] - vel[i, 2]))
+
+
 @njit(cache=True)
 def lengths(x, bars, out):
     """Current length of every bar; writes ``out`` (nb,)."""
     for b in range(bars.shape[0]):
-        i, j = bars[b, 0], bars[b, 1]
-        d0 = x[j, 0] - x[i, 0]
-        d1 = x[j, 1] - x[i, 1]
-        d2 = x[j, 2] - x[i, 2]
-        out[b] = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        out[b] = vector(x, bars[b, 0], bars[b, 1])[3]
 
 
 @njit(cache=True)
@@ -37,11 +73,7 @@ def energy(x, bars, k, rest, out):
     """Per-bar energy; writes ``out`` (nb,), returns the sum."""
     total = 0.0
     for b in range(bars.shape[0]):
-        i, j = bars[b, 0], bars[b, 1]
-        d0 = x[j, 0] - x[i, 0]
-        d1 = x[j, 1] - x[i, 1]
-        d2 = x[j, 2] - x[i, 2]
-        s = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - rest[b]
+        s = vector(x, bars[b, 0], bars[b, 1])[3] - rest[b]
         out[b] = 0.5 * k[b] * s * s
         total += out[b]
     return total
@@ -52,44 +84,18 @@ def gradient(x, bars, k, rest, grad):
     """Add dE/dx of every bar into ``grad`` (n, 3)."""
     for b in range(bars.shape[0]):
         i, j = bars[b, 0], bars[b, 1]
-        d0 = x[j, 0] - x[i, 0]
-        d1 = x[j, 1] - x[i, 1]
-        d2 = x[j, 2] - x[i, 2]
-        ln = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        f = k[b] * (ln - rest[b]) / ln
-        grad[j, 0] += f * d0
-        grad[j, 1] += f * d1
-        grad[j, 2] += f * d2
-        grad[i, 0] -= f * d0
-        grad[i, 1] -= f * d1
-        grad[i, 2] -= f * d2
+        d0, d1, d2, ln = vector(x, i, j)
+        f = hooke_over_length(ln, k[b], rest[b])
+        add_pair(grad, i, j, f * d0, f * d1, f * d2)
 
 
 @njit(cache=True)
 def gradient_damped(x, vel, bars, k, rest, damping, grad):
-    """Add dE/dx of every bar minus its viscous force into ``grad`` (n, 3).
-
-    The viscous force on node i of bar (i, j) is ``c (v_j - v_i)``: Origami
-    Simulator's damping on the full relative velocity of the bar's two nodes.
-    ``grad`` then holds minus the total force.
-    """
+    """Add dE/dx of every bar minus its viscous force (`add_damped`) into ``grad`` (n, 3)."""
     for b in range(bars.shape[0]):
         i, j = bars[b, 0], bars[b, 1]
-        d0 = x[j, 0] - x[i, 0]
-        d1 = x[j, 1] - x[i, 1]
-        d2 = x[j, 2] - x[i, 2]
-        ln = np.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        f = k[b] * (ln - rest[b]) / ln
-        c = damping[b]
-        g0 = f * d0 + c * (vel[j, 0] - vel[i, 0])
-        g1 = f * d1 + c * (vel[j, 1] - vel[i, 1])
-        g2 = f * d2 + c * (vel[j, 2] - vel[i, 2])
-        grad[j, 0] += g0
-        grad[j, 1] += g1
-        grad[j, 2] += g2
-        grad[i, 0] -= g0
-        grad[i, 1] -= g1
-        grad[i, 2] -= g2
+        d0, d1, d2, ln = vector(x, i, j)
+        add_damped(vel, i, j, hooke_over_length(ln, k[b], rest[b]), d0, d1, d2, damping[b], grad)
 
 
 @njit(cache=True)

@@ -47,9 +47,77 @@ def unwrap(raw, ref):
     return ref + d
 
 
-@njit(cache=True)
-def fold_angle_raw(x, u, v, wl, wr):
-    """FOLD fold angle of hinge ``(u, v, wl, wr)`` at positions ``x`` (n, 3), in (-pi, pi]."""
+# Cephes atan (S. L. Moshier): atan(t) = t + t z P(z) / Q(z), z = t^2, |t| <= 0.66,
+# relative error below 2e-16; MOREBITS = pi/4 - fl(pi/4) restores the rounding of pi/4.
+_AP0, _AP1, _AP2, _AP3, _AP4 = (-8.750608600031904122785e-1, -1.615753718733365076637e1,
+                                -7.500855792314704667340e1, -1.228866684490136173410e2,
+                                -6.485021904942025371773e1)
+_AQ0, _AQ1, _AQ2, _AQ3, _AQ4 = (2.485846490142306297962e1, 1.650270098316988542046e2,
+                                4.328810604912902668951e2, 4.853903996359136964868e2,
+                                1.945506571482613964425e2)
+_MOREBITS = 6.123233995736765886130e-17
+_PI = np.pi
+_PIO2 = 0.5 * np.pi
+_PIO4 = 0.25 * np.pi
+
+
+@njit(cache=True, inline="always")
+def atan2(y, x):
+    """``atan2(y, x)`` in (-pi, pi], within 2 ulp of libm's, about twice as fast here.
+
+    Reduction: t = min(|x|, |y|) / max(|x|, |y|) in [0, 1]; above 0.66 the
+    identity atan t = pi/4 + atan((t - 1) / (t + 1)) (computed in one division
+    from |x|, |y|); then pi/2 - . when |y| > |x|, pi - . when x < 0, the sign of
+    y.  Returns 0 for y = x = 0.  The explicit step evaluates about seven of
+    these per node (one per hinge, two per face), half its time with libm's.
+    """
+    ax = abs(x)
+    ay = abs(y)
+    swap = ay > ax
+    lo = ax if swap else ay
+    hi = ay if swap else ax
+    if hi == 0.0:
+        return 0.0
+    big = lo > 0.66 * hi
+    if big:
+        t = (lo - hi) / (lo + hi)
+    else:
+        t = lo / hi
+    z = t * t
+    p = (((_AP0 * z + _AP1) * z + _AP2) * z + _AP3) * z + _AP4
+    q = ((((z + _AQ0) * z + _AQ1) * z + _AQ2) * z + _AQ3) * z + _AQ4
+    r = t + t * (z * p / q)
+    if big:
+        r = _PIO4 + (r + 0.5 * _MOREBITS)
+    if swap:
+        r = _PIO2 - r + _MOREBITS
+    if x < 0.0:
+        r = _PI - r + 2.0 * _MOREBITS
+    if y < 0.0:
+        r = -r
+    return r
+
+
+@njit(cache=True, inline="always")
+def frame(x, u, v, wl, wr):
+    """The quantities of hinge ``(u, v, wl, wr)`` that its angle and gradient need.
+
+    The one implementation of the hinge's geometry: `fold_angle_raw`,
+    `barhinge.terms.hinges` and the fused explicit step
+    (`barhinge.solvers.explicit`) all read it.
+
+    Returns
+    -------
+    tuple
+        ``(ok, raw, le, ee, mm, nn, ae, be, m0, m1, m2, n0, n1, n2)``: ``ok``
+        False when a wing is collinear with the axis (|m| or |n| zero) or the
+        axis has zero length (then ``raw`` is 0 and nothing else is meaningful);
+        ``raw`` the FOLD fold angle in (-pi, pi], ``atan2((n x m) . e, -(n . m)
+        |e|)`` (the module's form with ``atan2(y / |e|, x)`` written
+        ``atan2(y, x |e|)``, `atan2`); ``le = |e|``, ``ee = |e|^2``,
+        ``mm = |m|^2``, ``nn = |n|^2``; ``ae = r_ij . e``, ``be = r_kl . e``;
+        ``m = r_ij x e`` and ``n = e x r_kl``.
+    """
     e0 = x[v, 0] - x[u, 0]
     e1 = x[v, 1] - x[u, 1]
     e2 = x[v, 2] - x[u, 2]
@@ -59,21 +127,73 @@ def fold_angle_raw(x, u, v, wl, wr):
     b0 = x[v, 0] - x[wl, 0]
     b1 = x[v, 1] - x[wl, 1]
     b2 = x[v, 2] - x[wl, 2]
-    # m = r_ij x e, n = e x r_kl
+    # m = r_ij x e (right face), n = e x r_kl (left face)
     m0 = a1 * e2 - a2 * e1
     m1 = a2 * e0 - a0 * e2
     m2 = a0 * e1 - a1 * e0
     n0 = e1 * b2 - e2 * b1
     n1 = e2 * b0 - e0 * b2
     n2 = e0 * b1 - e1 * b0
-    le = np.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-    # (n x m) . e_hat
-    c0 = n1 * m2 - n2 * m1
-    c1 = n2 * m0 - n0 * m2
-    c2 = n0 * m1 - n1 * m0
-    y = (c0 * e0 + c1 * e1 + c2 * e2) / le
-    xx = -(n0 * m0 + n1 * m1 + n2 * m2)
-    return np.arctan2(y, xx)
+    ee = e0 * e0 + e1 * e1 + e2 * e2
+    mm = m0 * m0 + m1 * m1 + m2 * m2
+    nn = n0 * n0 + n1 * n1 + n2 * n2
+    ok = ee > 0.0 and mm > 0.0 and nn > 0.0
+    le = np.sqrt(ee)
+    raw = 0.0
+    if ok:
+        # theta = atan2((n x m) . e_hat, -(n . m))
+        c0 = n1 * m2 - n2 * m1
+        c1 = n2 * m0 - n0 * m2
+        c2 = n0 * m1 - n1 * m0
+        raw = atan2(c0 * e0 + c1 * e1 + c2 * e2, -(n0 * m0 + n1 * m1 + n2 * m2) * le)
+    ae = a0 * e0 + a1 * e1 + a2 * e2
+    be = b0 * e0 + b1 * e1 + b2 * e2
+    return ok, raw, le, ee, mm, nn, ae, be, m0, m1, m2, n0, n1, n2
+
+
+@njit(cache=True, inline="always")
+def add_gradient(g, u, v, wl, wr, moment, fr):
+    """Add ``moment`` x d theta / dx of hinge ``(u, v, wl, wr)`` into ``g`` (n, 3).
+
+    ``fr`` is the hinge's `frame` (with ``ok`` True).  The closed forms of the
+    module docstring (Ghassaei's n/h form), with one reciprocal for 1/|m|^2,
+    1/|n|^2 and 1/|e|^2 (model units keep the product in range).
+    """
+    le, ee, mm, nn, ae, be = fr[2], fr[3], fr[4], fr[5], fr[6], fr[7]
+    m0, m1, m2, n0, n1, n2 = fr[8], fr[9], fr[10], fr[11], fr[12], fr[13]
+    r = 1.0 / (mm * nn * ee)
+    si = moment * le * (nn * ee * r)
+    sl = -moment * le * (mm * ee * r)
+    inv_ee = mm * nn * r
+    t1 = ae * inv_ee
+    t2 = be * inv_ee
+    gi0 = si * m0
+    gi1 = si * m1
+    gi2 = si * m2
+    gl0 = sl * n0
+    gl1 = sl * n1
+    gl2 = sl * n2
+    g[u, 0] += (t1 - 1.0) * gi0 - t2 * gl0
+    g[u, 1] += (t1 - 1.0) * gi1 - t2 * gl1
+    g[u, 2] += (t1 - 1.0) * gi2 - t2 * gl2
+    g[v, 0] += (t2 - 1.0) * gl0 - t1 * gi0
+    g[v, 1] += (t2 - 1.0) * gl1 - t1 * gi1
+    g[v, 2] += (t2 - 1.0) * gl2 - t1 * gi2
+    g[wl, 0] += gl0
+    g[wl, 1] += gl1
+    g[wl, 2] += gl2
+    g[wr, 0] += gi0
+    g[wr, 1] += gi1
+    g[wr, 2] += gi2
+
+
+@njit(cache=True)
+def fold_angle_raw(x, u, v, wl, wr):
+    """FOLD fold angle of hinge ``(u, v, wl, wr)`` at positions ``x`` (n, 3), in (-pi, pi].
+
+    The angle of `frame`; 0 for a degenerate hinge (a wing collinear with its axis).
+    """
+    return frame(x, u, v, wl, wr)[1]
 
 
 @njit(cache=True)

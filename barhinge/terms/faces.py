@@ -34,30 +34,106 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .dihedral import atan2
+
 
 @njit(cache=True, inline="always")
-def corner_angle(x, a, b, c):
-    """Interior angle (radians) at node a of triangle (a, b, c)."""
-    p0 = x[b, 0] - x[a, 0]
-    p1 = x[b, 1] - x[a, 1]
-    p2 = x[b, 2] - x[a, 2]
-    q0 = x[c, 0] - x[a, 0]
-    q1 = x[c, 1] - x[a, 1]
-    q2 = x[c, 2] - x[a, 2]
-    w0 = p1 * q2 - p2 * q1
-    w1 = p2 * q0 - p0 * q2
-    w2 = p0 * q1 - p1 * q0
-    return np.arctan2(np.sqrt(w0 * w0 + w1 * w1 + w2 * w2), p0 * q0 + p1 * q1 + p2 * q2)
+def frame(x, a, b, c):
+    """The corner angles of triangle (a, b, c) and what their gradient needs.
+
+    The one implementation of the face-angle geometry: `rest_angles`,
+    `energy`, `gradient` and the fused explicit step
+    (`barhinge.solvers.explicit`) all read it.  With the edge vectors
+    p_ab = x_b - x_a, p_bc, p_ca and N = p_ca x p_ab (twice the area times the
+    unit normal, the same cross product at every corner, s = |N|):
+    alpha_a = atan2(s, -p_ab . p_ca), alpha_b = atan2(s, -p_bc . p_ab)
+    (`barhinge.terms.dihedral.atan2`), alpha_c = pi - alpha_a - alpha_b (a
+    plane triangle).
+
+    Returns
+    -------
+    tuple
+        ``(ok, alpha_a, alpha_b, alpha_c, s, pab0, pab1, pab2, pbc0, pbc1, pbc2,
+        pca0, pca1, pca2, w0, w1, w2)``; ``ok`` False for a collapsed face
+        (s = 0), whose angles are then those of the degenerate corners.
+    """
+    pab0 = x[b, 0] - x[a, 0]
+    pab1 = x[b, 1] - x[a, 1]
+    pab2 = x[b, 2] - x[a, 2]
+    pbc0 = x[c, 0] - x[b, 0]
+    pbc1 = x[c, 1] - x[b, 1]
+    pbc2 = x[c, 2] - x[b, 2]
+    pca0 = x[a, 0] - x[c, 0]
+    pca1 = x[a, 1] - x[c, 1]
+    pca2 = x[a, 2] - x[c, 2]
+    w0 = pca1 * pab2 - pca2 * pab1
+    w1 = pca2 * pab0 - pca0 * pab2
+    w2 = pca0 * pab1 - pca1 * pab0
+    s2 = w0 * w0 + w1 * w1 + w2 * w2
+    s = np.sqrt(s2)
+    ang_a = atan2(s, -(pab0 * pca0 + pab1 * pca1 + pab2 * pca2))
+    ang_b = atan2(s, -(pbc0 * pab0 + pbc1 * pab1 + pbc2 * pab2))
+    ang_c = np.pi - ang_a - ang_b
+    return (s2 > 0.0, ang_a, ang_b, ang_c, s, pab0, pab1, pab2, pbc0, pbc1, pbc2, pca0, pca1, pca2,
+            w0, w1, w2)
+
+
+@njit(cache=True, inline="always")
+def add_gradient(g, a, b, c, fa, fb, fc, fr):
+    """Add the gradient of the corner springs of face (a, b, c) into ``g`` (n, 3).
+
+    ``fa, fb, fc`` = k (alpha - alpha0) at each corner, ``fr`` the face's
+    `frame` (with ``ok`` True).  The in-plane edge normal
+    u_e = (N x p_e) / (s |p_e|^2) gives d alpha_a / d x_b = -u_ab,
+    d alpha_a / d x_c = -u_ca (and cyclically), so
+
+      dE/dx_a = u_ab (f_a - f_b) + u_ca (f_a - f_c),
+      dE/dx_b = u_ab (f_b - f_a) + u_bc (f_b - f_c),
+      dE/dx_c = u_ca (f_c - f_a) + u_bc (f_c - f_b),
+
+    with one division for 1 / (s |p_e|^2) of the three edges.
+    """
+    s = fr[4]
+    pab0, pab1, pab2, pbc0, pbc1, pbc2 = fr[5], fr[6], fr[7], fr[8], fr[9], fr[10]
+    pca0, pca1, pca2, w0, w1, w2 = fr[11], fr[12], fr[13], fr[14], fr[15], fr[16]
+    lab = pab0 * pab0 + pab1 * pab1 + pab2 * pab2
+    lbc = pbc0 * pbc0 + pbc1 * pbc1 + pbc2 * pbc2
+    lca = pca0 * pca0 + pca1 * pca1 + pca2 * pca2
+    r = 1.0 / (s * lab * lbc * lca)
+    sab = r * lbc * lca
+    sbc = r * lab * lca
+    sca = r * lab * lbc
+    uab0 = sab * (w1 * pab2 - w2 * pab1)
+    uab1 = sab * (w2 * pab0 - w0 * pab2)
+    uab2 = sab * (w0 * pab1 - w1 * pab0)
+    ubc0 = sbc * (w1 * pbc2 - w2 * pbc1)
+    ubc1 = sbc * (w2 * pbc0 - w0 * pbc2)
+    ubc2 = sbc * (w0 * pbc1 - w1 * pbc0)
+    uca0 = sca * (w1 * pca2 - w2 * pca1)
+    uca1 = sca * (w2 * pca0 - w0 * pca2)
+    uca2 = sca * (w0 * pca1 - w1 * pca0)
+    dab = fa - fb
+    dbc = fb - fc
+    dca = fc - fa
+    g[a, 0] += uab0 * dab - uca0 * dca
+    g[a, 1] += uab1 * dab - uca1 * dca
+    g[a, 2] += uab2 * dab - uca2 * dca
+    g[b, 0] += ubc0 * dbc - uab0 * dab
+    g[b, 1] += ubc1 * dbc - uab1 * dab
+    g[b, 2] += ubc2 * dbc - uab2 * dab
+    g[c, 0] += uca0 * dca - ubc0 * dbc
+    g[c, 1] += uca1 * dca - ubc1 * dbc
+    g[c, 2] += uca2 * dca - ubc2 * dbc
 
 
 @njit(cache=True)
 def rest_angles(x, faces, out):
-    """Interior angles of every triangle at ``x``; writes ``out`` (nf, 3)."""
+    """Interior angles of every triangle at ``x`` (`frame`); writes ``out`` (nf, 3)."""
     for t in range(faces.shape[0]):
-        a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
-        out[t, 0] = corner_angle(x, a, b, c)
-        out[t, 1] = corner_angle(x, b, c, a)
-        out[t, 2] = corner_angle(x, c, a, b)
+        fr = frame(x, faces[t, 0], faces[t, 1], faces[t, 2])
+        out[t, 0] = fr[1]
+        out[t, 1] = fr[2]
+        out[t, 2] = fr[3]
 
 
 @njit(cache=True)
@@ -65,10 +141,10 @@ def energy(x, faces, k, rest, out):
     """Per-face energy; writes ``out`` (nf,), returns the sum."""
     total = 0.0
     for t in range(faces.shape[0]):
-        a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
-        d0 = corner_angle(x, a, b, c) - rest[t, 0]
-        d1 = corner_angle(x, b, c, a) - rest[t, 1]
-        d2 = corner_angle(x, c, a, b) - rest[t, 2]
+        fr = frame(x, faces[t, 0], faces[t, 1], faces[t, 2])
+        d0 = fr[1] - rest[t, 0]
+        d1 = fr[2] - rest[t, 1]
+        d2 = fr[3] - rest[t, 2]
         out[t] = 0.5 * k[t] * (d0 * d0 + d1 * d1 + d2 * d2)
         total += out[t]
     return total
@@ -76,45 +152,15 @@ def energy(x, faces, k, rest, out):
 
 @njit(cache=True)
 def gradient(x, faces, k, rest, grad):
-    """Add dE/dx of every face into ``grad`` (n, 3) (allocation-free scalar form)."""
+    """Add dE/dx of every face into ``grad`` (n, 3) (`frame`, `add_gradient`; a collapsed face adds nothing)."""
     for t in range(faces.shape[0]):
+        a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
+        fr = frame(x, a, b, c)
+        if not fr[0]:
+            continue
         kt = k[t]
-        for corner in range(3):
-            a = faces[t, corner]
-            b = faces[t, (corner + 1) % 3]
-            c = faces[t, (corner + 2) % 3]
-            p0 = x[b, 0] - x[a, 0]
-            p1 = x[b, 1] - x[a, 1]
-            p2 = x[b, 2] - x[a, 2]
-            q0 = x[c, 0] - x[a, 0]
-            q1 = x[c, 1] - x[a, 1]
-            q2 = x[c, 2] - x[a, 2]
-            w0 = p1 * q2 - p2 * q1
-            w1 = p2 * q0 - p0 * q2
-            w2 = p0 * q1 - p1 * q0
-            s = np.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-            cc = p0 * q0 + p1 * q1 + p2 * q2
-            if s <= 0.0:
-                continue
-            f = kt * (np.arctan2(s, cc) - rest[t, corner])
-            dd = (p0 * p0 + p1 * p1 + p2 * p2) * (q0 * q0 + q1 * q1 + q2 * q2)
-            cs = cc / s
-            # d alpha/d p = (c (q x w)/s - s q)/D ;  d alpha/d q = (c (w x p)/s - s p)/D
-            gp0 = f * (cs * (q1 * w2 - q2 * w1) - s * q0) / dd
-            gp1 = f * (cs * (q2 * w0 - q0 * w2) - s * q1) / dd
-            gp2 = f * (cs * (q0 * w1 - q1 * w0) - s * q2) / dd
-            gq0 = f * (cs * (w1 * p2 - w2 * p1) - s * p0) / dd
-            gq1 = f * (cs * (w2 * p0 - w0 * p2) - s * p1) / dd
-            gq2 = f * (cs * (w0 * p1 - w1 * p0) - s * p2) / dd
-            grad[b, 0] += gp0
-            grad[b, 1] += gp1
-            grad[b, 2] += gp2
-            grad[c, 0] += gq0
-            grad[c, 1] += gq1
-            grad[c, 2] += gq2
-            grad[a, 0] -= gp0 + gq0
-            grad[a, 1] -= gp1 + gq1
-            grad[a, 2] -= gp2 + gq2
+        add_gradient(grad, a, b, c, kt * (fr[1] - rest[t, 0]), kt * (fr[2] - rest[t, 1]),
+                     kt * (fr[3] - rest[t, 2]), fr)
 
 
 @njit(cache=True, inline="always")

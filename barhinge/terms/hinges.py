@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .dihedral import fold_angle_hessian, fold_angle_raw, unwrap
+from .dihedral import add_gradient, fold_angle_hessian, fold_angle_raw, frame, unwrap
 
 
 @njit(cache=True)
@@ -44,65 +44,21 @@ def energy(x, hinges, k, target, theta_ref, out):
 def gradient(x, hinges, k, target, theta_ref, theta_out, grad):
     """Add dE/dx of every hinge into ``grad`` (n, 3); write the tracked angles to ``theta_out``.
 
-    Allocation-free scalar form of `dihedral.fold_angle_gradient` (this is the
-    hot loop of the explicit solver).  ``theta_out`` may be ``theta_ref`` itself
-    (the explicit solver's running state, as the peer's u_lastTheta).  A hinge
-    whose wing is collinear with its axis contributes nothing.
+    `dihedral.frame` and `dihedral.add_gradient`, the hinge mathematics the
+    fused explicit step inlines too (`barhinge.solvers.explicit`).
+    ``theta_out`` may be ``theta_ref`` itself (the explicit solver's running
+    state, as the peer's u_lastTheta).  A hinge whose wing is collinear with
+    its axis contributes nothing and keeps its reference angle.
     """
     for h in range(hinges.shape[0]):
         u, v, wl, wr = hinges[h, 0], hinges[h, 1], hinges[h, 2], hinges[h, 3]
-        e0 = x[v, 0] - x[u, 0]
-        e1 = x[v, 1] - x[u, 1]
-        e2 = x[v, 2] - x[u, 2]
-        a0 = x[wr, 0] - x[u, 0]
-        a1 = x[wr, 1] - x[u, 1]
-        a2 = x[wr, 2] - x[u, 2]
-        b0 = x[v, 0] - x[wl, 0]
-        b1 = x[v, 1] - x[wl, 1]
-        b2 = x[v, 2] - x[wl, 2]
-        m0 = a1 * e2 - a2 * e1
-        m1 = a2 * e0 - a0 * e2
-        m2 = a0 * e1 - a1 * e0
-        n0 = e1 * b2 - e2 * b1
-        n1 = e2 * b0 - e0 * b2
-        n2 = e0 * b1 - e1 * b0
-        ee = e0 * e0 + e1 * e1 + e2 * e2
-        mm = m0 * m0 + m1 * m1 + m2 * m2
-        nn = n0 * n0 + n1 * n1 + n2 * n2
-        if ee <= 0.0 or mm <= 0.0 or nn <= 0.0:
+        fr = frame(x, u, v, wl, wr)
+        if not fr[0]:
             theta_out[h] = theta_ref[h]
             continue
-        le = np.sqrt(ee)
-        c0 = n1 * m2 - n2 * m1
-        c1 = n2 * m0 - n0 * m2
-        c2 = n0 * m1 - n1 * m0
-        raw = np.arctan2((c0 * e0 + c1 * e1 + c2 * e2) / le, -(n0 * m0 + n1 * m1 + n2 * m2))
-        theta = unwrap(raw, theta_ref[h])
+        theta = unwrap(fr[1], theta_ref[h])
         theta_out[h] = theta
-        moment = k[h] * (theta - target[h])
-        # docs/derivations.md §dihedral-gradient: g_i = |e| m / |m|^2 (right wing), g_l = -|e| n / |n|^2 (left wing)
-        si = moment * le / mm
-        sl = -moment * le / nn
-        t1 = (a0 * e0 + a1 * e1 + a2 * e2) / ee
-        t2 = (b0 * e0 + b1 * e1 + b2 * e2) / ee
-        gi0 = si * m0
-        gi1 = si * m1
-        gi2 = si * m2
-        gl0 = sl * n0
-        gl1 = sl * n1
-        gl2 = sl * n2
-        grad[wr, 0] += gi0
-        grad[wr, 1] += gi1
-        grad[wr, 2] += gi2
-        grad[wl, 0] += gl0
-        grad[wl, 1] += gl1
-        grad[wl, 2] += gl2
-        grad[u, 0] += (t1 - 1.0) * gi0 - t2 * gl0
-        grad[u, 1] += (t1 - 1.0) * gi1 - t2 * gl1
-        grad[u, 2] += (t1 - 1.0) * gi2 - t2 * gl2
-        grad[v, 0] += (t2 - 1.0) * gl0 - t1 * gi0
-        grad[v, 1] += (t2 - 1.0) * gl1 - t1 * gi1
-        grad[v, 2] += (t2 - 1.0) * gl2 - t1 * gi2
+        add_gradient(grad, u, v, wl, wr, k[h] * (theta - target[h]), fr)
 
 
 @njit(cache=True)
