@@ -54,6 +54,10 @@ from ..terms.dihedral import TWO_PI
 #: LLVM fast-math flags of the element loops: fused multiply-add only (no
 #: reassociation, no finite-math assumptions, so NaN still reaches the divergence check)
 _FASTMATH = {"contract"}
+#: numba's error model of the step loops: IEEE division (x / 0 is inf or NaN, which
+#: the divergence check reports) instead of a ZeroDivisionError test on every
+#: division; that test alone made each arctangent about 9 ns instead of 1
+_ERRORS = "numpy"
 #: Origami Simulator's thetaCalc shader: a hinge angle that changes by more than
 #: this (rad) in one step has crossed +-180 deg and is moved by 2 pi
 _PEER_JUMP = 5.0
@@ -144,7 +148,7 @@ def _integrate_node(i, x, v, xprev, grad, inv_m, free, dt, verlet):
                 x[i, c] += v[i, c] * dt
 
 
-@njit(cache=True, fastmath=_FASTMATH)
+@njit(cache=True, fastmath=_FASTMATH, error_model=_ERRORS)
 def _bars_range(x, vel, bars, bar_k, bar_rest, bar_c, g, lo, hi, laws, law, lp1, lp2):
     """`_bar` for bars ``lo <= b < hi``.
 
@@ -161,7 +165,7 @@ def _bars_range(x, vel, bars, bar_k, bar_rest, bar_c, g, lo, hi, laws, law, lp1,
             _bar(x, vel, bars, bar_k, bar_rest, bar_c, b, g, False, law, lp1, lp2)
 
 
-@njit(cache=True, fastmath=_FASTMATH)
+@njit(cache=True, fastmath=_FASTMATH, error_model=_ERRORS)
 def _hinges_range(x, hinges, hinge_k, hinge_target, theta, g, lo, hi, laws, law, lp1, lp2, peer):
     """`_hinge` for hinges ``lo <= h < hi`` (see `_bars_range`; ``peer`` likewise a constant)."""
     if peer:
@@ -179,14 +183,14 @@ def _hinges_range(x, hinges, hinge_k, hinge_target, theta, g, lo, hi, laws, law,
             _hinge(x, hinges, hinge_k, hinge_target, theta, h, g, False, law, lp1, lp2, False)
 
 
-@njit(cache=True, fastmath=_FASTMATH)
+@njit(cache=True, fastmath=_FASTMATH, error_model=_ERRORS)
 def _faces_range(x, faces, face_k, face_rest, g, lo, hi):
     """`_face` for faces ``lo <= t < hi``."""
     for t in range(lo, hi):
         _face(x, faces, face_k, face_rest, t, g)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model=_ERRORS)
 def _integrate_range(x, v, xprev, grad, inv_m, free, dt, verlet):
     """`_integrate_node` for every node."""
     if verlet:
@@ -197,7 +201,7 @@ def _integrate_range(x, v, xprev, grad, inv_m, free, dt, verlet):
             _integrate_node(i, x, v, xprev, grad, inv_m, free, dt, False)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model=_ERRORS)
 def run_steps(nsteps, x, v, xprev, theta, grad, fext, inv_m, free, bars, bar_k, bar_rest, bar_c,
               hinges, hinge_k, hinge_target, faces, face_k, face_rest, dt, verlet,
               bar_laws, bar_law, bar_lp1, bar_lp2, hinge_laws, hinge_law, hinge_lp1, hinge_lp2,
@@ -237,7 +241,7 @@ def run_steps(nsteps, x, v, xprev, theta, grad, fext, inv_m, free, bars, bar_k, 
 
 
 # ----------------------------------------------------------------- parallel
-@njit(cache=True, parallel=True)
+@njit(cache=True, error_model=_ERRORS, parallel=True)
 def run_steps_parallel(nsteps, x, v, xprev, theta, grad, fext, inv_m, free, bars, bar_k, bar_rest,
                        bar_c, hinges, hinge_k, hinge_target, faces, face_k, face_rest, dt, verlet,
                        bar_laws, bar_law, bar_lp1, bar_lp2, hinge_laws, hinge_law, hinge_lp1, hinge_lp2,

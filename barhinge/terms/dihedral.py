@@ -63,39 +63,35 @@ _PIO4 = 0.25 * np.pi
 
 @njit(cache=True, inline="always")
 def atan2(y, x):
-    """``atan2(y, x)`` in (-pi, pi], within 2 ulp of libm's, about twice as fast here.
+    """``atan2(y, x)`` in (-pi, pi], within 2 ulp of libm's, branch-free.
 
     Reduction: t = min(|x|, |y|) / max(|x|, |y|) in [0, 1]; above 0.66 the
     identity atan t = pi/4 + atan((t - 1) / (t + 1)) (computed in one division
     from |x|, |y|); then pi/2 - . when |y| > |x|, pi - . when x < 0, the sign of
-    y.  Returns 0 for y = x = 0.  The explicit step evaluates about seven of
-    these per node (one per hinge, two per face), half its time with libm's.
+    y.  Returns 0 for y = x = 0.  Every case is a select, not a branch: the
+    reduction's cases follow the element geometry, which a branch predictor
+    cannot guess, and the explicit step evaluates about seven of these per
+    node (one per hinge, two per face).
     """
     ax = abs(x)
     ay = abs(y)
     swap = ay > ax
     lo = ax if swap else ay
     hi = ay if swap else ax
-    if hi == 0.0:
-        return 0.0
+    zero = hi == 0.0
     big = lo > 0.66 * hi
-    if big:
-        t = (lo - hi) / (lo + hi)
-    else:
-        t = lo / hi
+    num = lo - hi if big else lo
+    den = lo + hi if big else hi
+    t = num / (1.0 if zero else den)
     z = t * t
     p = (((_AP0 * z + _AP1) * z + _AP2) * z + _AP3) * z + _AP4
     q = ((((z + _AQ0) * z + _AQ1) * z + _AQ2) * z + _AQ3) * z + _AQ4
     r = t + t * (z * p / q)
-    if big:
-        r = _PIO4 + (r + 0.5 * _MOREBITS)
-    if swap:
-        r = _PIO2 - r + _MOREBITS
-    if x < 0.0:
-        r = _PI - r + 2.0 * _MOREBITS
-    if y < 0.0:
-        r = -r
-    return r
+    r = _PIO4 + (r + 0.5 * _MOREBITS) if big else r
+    r = _PIO2 - r + _MOREBITS if swap else r
+    r = _PI - r + 2.0 * _MOREBITS if x < 0.0 else r
+    r = -r if y < 0.0 else r
+    return 0.0 if zero else r
 
 
 @njit(cache=True, inline="always")
