@@ -29,31 +29,6 @@ FOLD_ASSIGNMENTS = frozenset("MV")
 FACET_ASSIGNMENTS = frozenset("FJ")
 
 
-def _edge_faces(mesh, tri: np.ndarray) -> np.ndarray:
-    """`CreasePattern.edge_faces` of a triangle mesh, vectorised (n_edges, 2).
-
-    Each directed triangle side (a, b) is looked up among the directed edges
-    ``(u, v) -> (e, 0)`` and ``(v, u) -> (e, 1)`` by one sort; a side that is
-    no edge, or two faces on one side of an edge, sends the mesh to
-    ``mesh.edge_faces()``, which raises its `PatternError` naming the face or
-    edge.  The Python loop of ``edge_faces`` cost about 0.3 s at 10k nodes,
-    more than the rest of the build.
-    """
-    edges = mesh.edges
-    ne, nv = edges.shape[0], int(mesh.n_vertices)
-    key = np.concatenate([edges[:, 0] * nv + edges[:, 1], edges[:, 1] * nv + edges[:, 0]])
-    order = np.argsort(key, kind="stable")
-    skey = key[order]
-    side = (tri * nv + np.roll(tri, -1, axis=1)).reshape(-1)
-    pos = np.minimum(np.searchsorted(skey, side), max(2 * ne - 1, 0))
-    slot = order[pos]  # e for side 0, ne + e for side 1
-    if ne == 0 or not np.array_equal(skey[pos], side) or np.bincount(slot, minlength=2 * ne).max() > 1:
-        return mesh.edge_faces()  # raises, naming the face or edge
-    out = np.full(2 * ne, -1, dtype=np.int64)
-    out[slot] = np.repeat(np.arange(tri.shape[0], dtype=np.int64), 3)
-    return out.reshape(2, ne).T.copy()
-
-
 def _face_panel(mesh) -> np.ndarray | None:
     """Panel of every triangle from a panel-model mesh's metadata, else None."""
     panel = mesh.metadata.get("barhinge:face_panel")
@@ -105,7 +80,7 @@ class Model:
 
         edges = mesh.edges
         tri = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
-        ef = _edge_faces(mesh, tri)
+        ef = mesh.edge_faces()
         elen = np.linalg.norm(x0[edges[:, 1]] - x0[edges[:, 0]], axis=1)
 
         interior = (ef[:, 0] >= 0) & (ef[:, 1] >= 0)

@@ -148,6 +148,14 @@ class CreasePattern:
             has two faces on the same side (inconsistent winding, or three or
             more faces meeting at an edge).
         """
+        if self.faces and all(len(f) == 3 for f in self.faces):
+            out = _triangle_edge_faces(self.edges, self.n_vertices, np.asarray(self.faces, dtype=np.int64))
+            if out is not None:
+                return out
+        return self._edge_faces_loop()
+
+    def _edge_faces_loop(self) -> np.ndarray:
+        """`edge_faces` face by face: any faces, and the errors naming the face or edge."""
         index = {}
         for e, (u, v) in enumerate(self.edges.tolist()):
             index[(u, v)] = (e, 0)
@@ -178,6 +186,11 @@ class CreasePattern:
         The length is twice the face area for a planar face.
         """
         x = self.vertices_3d if vertices is None else np.asarray(vertices, dtype=np.float64)
+        if self.faces and all(len(f) == 3 for f in self.faces):
+            # the three terms of Newell's sum for every triangle at once, summed in the loop's order
+            p = x[np.asarray(self.faces, dtype=np.int64)]
+            c = np.cross(p, np.roll(p, -1, axis=1))
+            return (c[:, 0] + c[:, 1]) + c[:, 2]
         normals = np.zeros((self.n_faces, 3))
         for fi, loop in enumerate(self.faces):
             p = x[loop]
@@ -355,3 +368,29 @@ def _polygon_self_intersects(p: np.ndarray) -> bool:
     d1, d2 = orient(a[j], b[j], a[i]), orient(a[j], b[j], b[i])
     d3, d4 = orient(a[i], b[i], a[j]), orient(a[i], b[i], b[j])
     return bool(np.any((d1 * d2 < 0) & (d3 * d4 < 0)))
+
+
+def _triangle_edge_faces(edges: np.ndarray, n_vertices: int, tri: np.ndarray) -> np.ndarray | None:
+    """`CreasePattern.edge_faces` of a triangle mesh by one sort, or None where the loop must decide.
+
+    Each directed triangle side (a, b) is looked up among the directed edges
+    ``(u, v) -> (e, 0)`` and ``(v, u) -> (e, 1)``; a repeated edge, a side
+    that is no edge, or two faces on one side of an edge returns None, and the face-by-face loop
+    then raises its `PatternError` naming the face or edge.  The loop cost
+    about 0.3 s at 10k nodes, more than the rest of a `barhinge.Model` build.
+    """
+    ne, nv = edges.shape[0], int(n_vertices)
+    if ne == 0:
+        return None
+    key = np.concatenate([edges[:, 0] * nv + edges[:, 1], edges[:, 1] * nv + edges[:, 0]])
+    order = np.argsort(key, kind="stable")
+    skey = key[order]
+    side = (tri * nv + np.roll(tri, -1, axis=1)).reshape(-1)
+    pos = np.minimum(np.searchsorted(skey, side), 2 * ne - 1)
+    slot = order[pos]  # e for side 0, ne + e for side 1
+    if (np.any(skey[1:] == skey[:-1]) or not np.array_equal(skey[pos], side)
+            or np.bincount(slot, minlength=2 * ne).max() > 1):
+        return None
+    out = np.full(2 * ne, -1, dtype=np.int64)
+    out[slot] = np.repeat(np.arange(tri.shape[0], dtype=np.int64), 3)
+    return out.reshape(2, ne).T.copy()

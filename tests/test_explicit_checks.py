@@ -2,8 +2,8 @@
 
 Each is compared with an independent definition: the per-check measures with
 numpy's (Model.bar_strain, Model.vertex_strain, triangle areas by cross
-products, the kinetic energy, -Model.gradient), the build's edge-face table
-with `CreasePattern.edge_faces` (the reference loop) on meshes of every
+products, the kinetic energy, -Model.gradient), the sorted edge-face table and
+the array face normals with the face-by-face loops on meshes of every
 origin, including one that must be refused.
 """
 
@@ -15,7 +15,7 @@ from barhinge import patterns
 from barhinge.errors import PatternError
 from barhinge.mesh import mesh as gmsh_mesh
 from barhinge.mesh import triangulate
-from barhinge.model import Model, _edge_faces
+from barhinge.model import Model
 from barhinge.pattern import CreasePattern
 from barhinge.scene import Scene
 from barhinge.solvers.explicit import ExplicitState
@@ -63,10 +63,14 @@ def test_state_checks_name_the_first_non_finite_node():
     lambda: gmsh_mesh(patterns.single_crease(), 0.2),
     lambda: bh.load(data_dir() / "os-reference" / "flappingBird" / "mesh.fold"),
 ], ids=["miura", "waterbomb", "gmsh", "peer-mesh"])
-def test_build_edge_faces_equal_the_pattern_loop(make):
+def test_triangle_edge_faces_and_normals_equal_the_face_loops(make):
+    """The sorted lookup of triangle sides and the array form of Newell's normals against
+    the face-by-face loops (`_edge_faces_loop`, one np.cross sum per face), to the bit."""
     mesh = make()
-    tri = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
-    assert np.array_equal(_edge_faces(mesh, tri), mesh.edge_faces())
+    assert np.array_equal(mesh.edge_faces(), mesh._edge_faces_loop())
+    x = mesh.vertices_3d + np.random.default_rng(2).normal(size=mesh.vertices_3d.shape)
+    loop = np.array([np.cross(x[f], np.roll(x[f], -1, axis=0)).sum(axis=0) for f in mesh.faces])
+    assert np.array_equal(mesh.face_normals(x), loop)
 
 
 def test_build_refuses_a_face_wound_against_its_neighbour():
@@ -74,6 +78,5 @@ def test_build_refuses_a_face_wound_against_its_neighbour():
     x = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.5, -1.0]])
     edges = [[0, 1], [1, 2], [2, 0], [1, 3], [3, 0]]
     bad = CreasePattern(x, edges, ["V", "B", "B", "B", "B"], [1.0, 0, 0, 0, 0], [[0, 1, 2], [0, 1, 3]])
-    tri = np.asarray(bad.faces, dtype=np.int64).reshape(-1, 3)
     with pytest.raises(PatternError, match="edge 0"):
-        _edge_faces(bad, tri)
+        bad.edge_faces()
