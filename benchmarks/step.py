@@ -15,7 +15,10 @@ time / (steps x nodes), as wall time and as CPU time (the calling thread's for
 the serial kernel, the whole process's, all threads, for the threaded one).
 On a shared machine the wall time includes time the process waited for a
 core; the serial CPU time does not, so it is the figure to compare between
-runs (the load average is printed with the table).
+runs (the load average is printed with the table).  These figures are the
+step loop alone on the structured sheet; issue 15's goals are on the public
+call ``bh.fold`` on a gmsh mesh, checks and result included:
+benchmarks/explicit_fold.py.
 
 Run:  .venv/bin/python benchmarks/step.py [--sizes 1000 10000 100000] [--repeats 5]
 """

@@ -17,13 +17,22 @@ Origami Simulator preset at 60 % fold.  Three sweeps:
   (2,601 to 2,704 vertices), for which one figure, 190 steps/s, was quoted
   for the group, so each of the three files is compared with it.
 
+* **through the public call** (the figure issue 15 sets goals on): ns per
+  node-step of ``bh.fold(model, solver="explicit", steps=S)`` with its checks
+  every 100 steps, serial and threaded, on a gmsh-meshed single-crease sheet of
+  10k nodes, the checks' share of the time and the model build in steps
+  (`benchmarks/explicit_fold.py`, whose functions the child runs).
+
 Claims: every time-to-converge run converges or stops with a project error
 (robustness); our serial step rate beats the peer's on every pattern, the
 step cost is O(n), Newton's time grows more slowly than explicit's
 (performance); at 10k nodes the **threaded** step cost meets the 150
 ns/node-step goal of the project's issue 3 (performance), and the serial one
 is reported beside it as a limitation (it misses that goal; serial stays the
-default because numba's threads spin on a busy machine).
+default because numba's threads spin on a busy machine); through ``bh.fold`` on
+the 10k gmsh sheet, the goals of issue 15: <= 100 ns per node-step serial,
+<= 60 ns threaded, checks <= 5 % of the time, the model built in fewer than
+100 steps (performance).
 
 Every measurement runs in a fresh child process, so that peak memory
 (``VmHWM``, `peak_rss_mb`) belongs to that measurement alone; the baseline of a child
@@ -103,6 +112,10 @@ CONFIG = {
     "peer_patterns": sorted([*OS_REFERENCE_RUNS.values(), *BOX_PLEAT_FILES]),
     "peer_steps": 2000,
     "step_cost_goal_ns": 150.0,
+    "fold_nodes": 10_000,
+    "fold_steps": 2000,
+    # issue 15's goals through bh.fold: ns/node-step serial and threaded, checks' share, build in steps
+    "fold_goals": {"serial_ns": 100.0, "threads_ns": 60.0, "check_share": 0.05, "build_steps": 100.0},
 }
 QUICK_CONFIG = {
     **CONFIG,
@@ -111,6 +124,8 @@ QUICK_CONFIG = {
     "converge_cells": {"explicit": [2, 4], "newton": [16, 24]},
     "peer_patterns": ["origami-simulator/assets/Origami/flappingBird.svg"],
     "peer_steps": 500,
+    "fold_nodes": 2000,
+    "fold_steps": 300,
 }
 
 #: Claims the quick configuration measures but cannot decide (the runner marks them not checked).
@@ -120,6 +135,8 @@ QUICK_UNDECIDABLE = {
     "newton_scales_better": "the quick explicit runs stop at 81 nodes, where per-call overhead, not the "
                             "asymptotic cost, sets the time; Newton's sheets (1,089 and 2,401 nodes) do not "
                             "overlap them",
+    **{f"fold_{k}": "the quick gmsh sheet has 2,000 nodes, not the 10k of the goal"
+       for k in ("serial_ns", "threads_ns", "check_share", "build_steps")},
 }
 
 
@@ -158,6 +175,17 @@ def child(spec: dict) -> dict:
             out[f"ns_per_node_step_{key}"] = 1e9 * best / (n * steps)
             out[f"steps_per_s_{key}"] = steps / best
         out.update(nodes=n, steps=steps)
+    elif spec["task"] == "fold_gmsh":  # issue 15's figures through bh.fold (benchmarks/explicit_fold.py)
+        from benchmarks import explicit_fold as bench
+
+        scene = bench.sheet(spec["nodes"])
+        model = bh.Model(scene)
+        n, steps = model.n_nodes, spec["steps"]
+        wall, _ = bench.through_fold(model, steps, 3, False)
+        wall_threads, _ = bench.through_fold(model, steps, 3, True)
+        out.update(nodes=n, steps=steps, serial_ns=1e9 * wall / (n * steps),
+                   threads_ns=1e9 * wall_threads / (n * steps), check_share=bench.check_share(model, 3),
+                   build_steps=bench.build_time(scene, 3) / (wall / steps))
     elif spec["task"] == "converge":
         scene = _scene(spec)
         options = {"explicit": {"tol": spec["tol"], "max_steps": spec["max_steps"]},
@@ -229,6 +257,11 @@ def peer_point(point: dict) -> dict:
     return {"pattern": point["pattern"], **r}
 
 
+def fold_point(point: dict) -> dict:
+    """Issue 15's figures through ``bh.fold`` on the gmsh single-crease sheet."""
+    return _in_child({"task": "fold_gmsh", **point})
+
+
 def points(config: dict) -> list[dict]:
     """The step-cost sweep (the main sweep)."""
     return [{"cells": k, "percent": config["percent"], "node_steps": config["step_node_steps"]}
@@ -252,6 +285,7 @@ def run(config: dict, map_points) -> dict:
     conv = map_points(converge_point, conv_pts)
     peers = map_points(peer_point, [{"pattern": p, "percent": config["percent"], "steps": config["peer_steps"]}
                                     for p in config["peer_patterns"]])
+    through = map_points(fold_point, [{"nodes": config["fold_nodes"], "steps": config["fold_steps"]}])[0]
     rates = peer_step_rates()
     for r in peers:
         r.update(peer_steps_per_s=rates[r["pattern"]]["steps_per_s"], peer_source=rates[r["pattern"]]["source"])
@@ -305,7 +339,22 @@ def run(config: dict, map_points) -> dict:
              f"misses the {fmt(goal)} ns/node-step goal; serial stays the default because numba's threads spin "
              "while waiting and are slower than serial on a busy machine")
     claims += [threads, serial] if reach else [threads.not_checked(no_10k), serial.not_checked(no_10k)]
-    return {"baseline_rss_mb": base, "steps": steps, "converge": conv, "peers": peers,
+    goals = config["fold_goals"]
+    sheet = f"bh.fold(solver='explicit') on the gmsh single-crease sheet of {through['nodes']} nodes"
+    claims += [
+        Claim.at_most("fold_serial_ns", through["serial_ns"], goals["serial_ns"], kind="performance",
+                      text=f"{sheet}, serial, checks every 100 steps included: ns per node-step within issue "
+                           f"15's {fmt(goals['serial_ns'])}"),
+        Claim.at_most("fold_threads_ns", through["threads_ns"], goals["threads_ns"], kind="performance",
+                      text=f"the same with numba's threads (2 on this machine): within {fmt(goals['threads_ns'])} "
+                           "ns per node-step"),
+        Claim.at_most("fold_check_share", through["check_share"], goals["check_share"], kind="performance",
+                      text="the checks between chunks (divergence, residual, energy, vertex strain) take at most "
+                           f"{fmt(100 * goals['check_share'])} % of the time (CPU, serial)"),
+        Claim.at_most("fold_build_steps", through["build_steps"], goals["build_steps"], kind="performance",
+                      text=f"building the Model costs fewer than {fmt(goals['build_steps'])} serial steps"),
+    ]
+    return {"baseline_rss_mb": base, "steps": steps, "converge": conv, "peers": peers, "through_fold": through,
             "time_exponents": exponents, "memory_exponents": mem_exponents, "step_exponent": step_exponent,
             "step_cost_10k_ns": cost_10k, "step_cost_10k_ns_threads": cost_10k_threads, "claims": claims}
 
@@ -348,6 +397,13 @@ def report(doc: dict, out_dir: Path) -> None:
               f"(interpolated in log-log): {fmt(r.get('step_cost_10k_ns_threads'))} ns/node-step with numba's "
               f"threads (the figure the goal is judged on) and {fmt(r['step_cost_10k_ns'])} ns/node-step "
               "serial (one thread, the default).", "",
+              "## Through bh.fold on a gmsh mesh (issue 15)", "",
+              f"`bh.fold(model, solver='explicit', steps={r['through_fold']['steps']})` on the gmsh single-crease "
+              f"sheet of {r['through_fold']['nodes']} nodes, checks every 100 steps: "
+              f"{fmt(r['through_fold']['serial_ns'])} ns/node-step serial, "
+              f"{fmt(r['through_fold']['threads_ns'])} with threads; the checks take "
+              f"{fmt(100 * r['through_fold']['check_share'])} % of the time; the model build costs "
+              f"{fmt(r['through_fold']['build_steps'])} serial steps.", "",
               "## Against the peer's measured step rate", "",
               "| pattern | nodes | ours steps/s (serial) | ours (threads) | Origami Simulator steps/s | ratio | "
               "peer figure from |",

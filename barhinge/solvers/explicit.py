@@ -43,13 +43,12 @@ from .. import laws as _laws
 from .. import options
 from ..errors import OptionError, SceneError, SolverDivergedError
 from ..model import Model
-from ..scene import Scene
 from ..result import build_result
+from ..scene import Scene
 from ..terms import bars as _bars
 from ..terms import dihedral as _dihedral
 from ..terms import faces as _faces
 from ..terms.dihedral import TWO_PI
-
 
 #: LLVM fast-math flags of the element loops: fused multiply-add only (no
 #: reassociation, no finite-math assumptions, so NaN still reaches the divergence check)
