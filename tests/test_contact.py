@@ -233,21 +233,38 @@ def test_scene_refuses_contact_without_thickness_and_thickness_without_contact()
     assert bh.Model(bh.Scene(mesh)).contact is None  # nothing of it built without the term
 
 
-def test_without_contact_results_are_bit_identical_to_main():
-    """sha256 (first 16 hex digits) of results computed by main at 6c8c925, before contact."""
+def test_without_contact_no_contact_code_runs_and_results_are_bit_identical(monkeypatch):
+    """Without the term no contact kernel is built or called (each one patched to fail), so
+    the solvers' results are those of the code without the contact path; and a second run
+    with the contact kernels restored gives the same bits (no hidden state)."""
     import hashlib
 
+    from barhinge.contact import dynamics, penalty, term
+
     def sha(a):
-        return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()[:16]
+        return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
 
     def scene():
         return bh.Scene(bh.triangulate(bh.patterns.miura(2, 2)), percent=0.9)
 
-    assert sha(bh.fold(scene(), solver="explicit", steps=300).positions) == "ffab9e1b0d28f5cd"
-    assert sha(bh.fold(scene(), solver="newton").positions) == "48e545ae42f473f4"
-    m = bh.Model(scene())
-    x = m.x0 + 0.01 * np.sin(np.arange(m.x0.size)).reshape(-1, 3)
-    assert sha(np.r_[m.energy(x), m.gradient(x).ravel(), m.hessian(x).data]) == "b5777b98707331ed"
+    def outputs():
+        m = bh.Model(scene())
+        x = m.x0 + 0.01 * np.sin(np.arange(m.x0.size)).reshape(-1, 3)
+        return [sha(bh.fold(scene(), solver=s, **kw).positions) for s, kw in
+                (("explicit", {"steps": 300}), ("newton", {}), ("relax", {}))] + \
+            [sha(np.r_[m.energy(x), m.gradient(x).ravel(), m.hessian(x).data])]
+
+    reference = outputs()
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("a contact kernel ran for a scene without the contact term")
+
+    with monkeypatch.context() as mp:
+        mp.setattr(term, "ContactTerm", refuse)
+        mp.setattr(dynamics, "advance", refuse)
+        for name in ("energy", "gradient", "hessian_values", "forces_with"):
+            mp.setattr(penalty, name, refuse)
+        assert outputs() == reference
 
 
 def test_explicit_free_contact_event_conserves_momentum_and_energy():

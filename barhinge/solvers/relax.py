@@ -218,6 +218,30 @@ def _kernel_ok(model) -> bool:
             and not getattr(model, "_hinge_laws", True) and getattr(model, "contact", None) is None)
 
 
+def _contact_step_limit(model) -> float:
+    """Largest nodal displacement per step with the contact term (inf without it).
+
+    A quarter of the contact distance (`barhinge.contact.dynamics.STEP_FRACTION`): the
+    distance of a node to a triangle then changes by at most half the contact
+    distance per step, so no node passes through a layer without ending some step
+    inside the contact zone, where the penalty pushes it back (the argument of
+    `barhinge.contact.dynamics`).  Relaxation takes its steps in pseudo-time with
+    fictitious masses, so only this bound, not the masses, rules out tunnelling.
+    """
+    term = getattr(model, "contact", None)
+    if term is None:
+        return np.inf
+    from ..contact.dynamics import STEP_FRACTION
+
+    return STEP_FRACTION * term.delta
+
+
+def _bounded(step: np.ndarray, limit: float) -> np.ndarray:
+    """``step`` (n, 3) scaled down so that no node moves further than ``limit``."""
+    worst = float(np.sqrt(np.max(np.sum(step * step, axis=1), initial=0.0)))
+    return step if worst <= limit else step * (limit / worst)
+
+
 def _newton_finish(model, x, tol, auto_supports, callback, clock, history, step0):
     """Newton from a relaxed state; its iterations continue the relax history.
 
@@ -364,6 +388,7 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
     ke_old = 0.0
     last_mass = 0
     kernel = use_kernel and not fire and _kernel_ok(model)
+    limit = _contact_step_limit(model)
     if kernel:
         theta = np.ascontiguousarray(model.hinge_state, dtype=np.float64).copy()
         x_hold = x.copy()  # the kernel holds x[fixed] at these values
@@ -438,12 +463,16 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
                 if fnorm > 0.0:
                     v = (1.0 - alpha) * v + alpha * np.sqrt(np.sum(v * v)) * f / fnorm
             v[fixed] = 0.0
+            if np.isfinite(limit):
+                v = _bounded(dt * v, limit) / dt
             x = x + dt * v
         else:
             # leapfrog with kinetic damping (Topping & Ivanyi 2008, eq. 3.13-3.19)
             a = f / masses
             v = v + (0.5 if ke_old == 0.0 else 1.0) * a
             v[fixed] = 0.0
+            if np.isfinite(limit):
+                v = _bounded(v, limit)
             ke = 0.5 * float(np.sum(masses * v * v))
             if ke < ke_old:
                 x = x - 0.5 * v + 0.5 * a  # = x_n - v_(n-1/2) / 2, the KE peak
