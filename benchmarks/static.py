@@ -63,7 +63,7 @@ def _warm():
 
 
 #: Solvers timed: label -> (solver, options).  The relax default is DR
-#: (mass_factor 0.27); FIRE is timed too because the choice is by measurement.
+#: (mass_factor 0.3); FIRE is timed too because the choice is by measurement.
 RUNS = {
     "explicit": ("explicit", {}),
     "relax-dr": ("relax", {"method": "dr"}),

@@ -25,7 +25,7 @@ directions as it folds).
     interpolation, ``x_peak = x_(n+1) - 3/2 dt v_(n+1/2) + dt^2/2 a_n``), velocities are zeroed,
     and the motion restarts.
 
-Default: kinetic-damping DR with ``mass_factor = 0.27`` (see :data:`DEFAULT_METHOD`).
+Default: kinetic-damping DR with ``mass_factor = 0.3`` (see :data:`DEFAULT_METHOD`).
 Measured by ``benchmarks/static.py`` and a parameter scan (issue 4, shared
 2-core machine, steps to a fold-angle error of 1e-6 rad against a 1e-12 Newton
 reference):
@@ -60,9 +60,14 @@ flapping bird @ 60 %   1480    1270    1580    1710
 on the 51 x 51 box pleat neither factor reached 1e-6 rad in 40 s, the
 residual reached 1.5e-2 at 0.3 and 3.7e-3 at 0.27; on Huffman's waterbomb both
 settle in another equilibrium).  ``mass_factor = 0.27`` takes 20-25 % fewer
-steps than 0.3 and keeps an 8 % margin over the leapfrog stability limit, 1/4
-of the Gershgorin bound (which bounds the largest eigenvalue from above, so the
-real margin is larger); 0.26 was no faster.
+steps than 0.3 on these two scenes, but it is not robust: after the term
+kernels' arithmetic changed in its last bits (one shared source for the
+dihedral, issue 15), DR at 0.27 took the flapping bird at 60 % (Origami
+Simulator's own mesh, ``data/os-reference/flappingBird``) to another
+equilibrium, 1.18 of the sheet's size away from Newton's, while 0.3 landed on
+Newton's to 8e-10 (``tests/test_relax.py``).  Closer to the leapfrog stability
+limit (1/4 of the Gershgorin bound) the early steps overshoot further, and a
+fold that can branch branches; the default stays 0.3.
 On a `barhinge.Model` with linear terms the DR steps run in one numba loop
 (:func:`dr_steps`, the terms' own gradient kernels, no Python per step); any
 other model, and FIRE, use the NumPy loop, which takes the same DR steps.
@@ -300,7 +305,7 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
     max_steps : int
         Step budget; exceeding it raises.
     mass_factor : float, optional
-        Gershgorin mass multiplier (default 1.0 for FIRE, 0.27 for DR: module doc).
+        Gershgorin mass multiplier (default 1.0 for FIRE, 0.3 for DR: module doc).
     remass_every : int, optional
         Re-assemble the masses every this many steps, at the next restart
         (default 500 for FIRE, 2000 for DR: each costs a Hessian assembly).
@@ -340,7 +345,7 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
     if method not in ("fire", "dr"):
         raise OptionError(f"relax: method must be 'fire' or 'dr', not {method!r}")
     if mass_factor is None:
-        mass_factor = 1.0 if method == "fire" else 0.27
+        mass_factor = 1.0 if method == "fire" else 0.3
     if remass_every is None:
         remass_every = 500 if method == "fire" else 2000
     tol = options.real("relax", "tol", tol, 0.0, open_low=True)
