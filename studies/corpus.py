@@ -32,7 +32,10 @@ certified equilibria (the goal of issue 17); ``every_failure_diagnosed``
 (robustness): every fold that is not certified carries a diagnosis (a
 non-empty reason or error message); ``no_crash`` (robustness): no fold
 crashes; ``study_time`` (performance): load, triangulation and every fold
-together take at most 600 s on one core.  The folds that are not certified are
+together take at most 600 s on one core; ``certified_but_self_intersecting``
+(limitation): how many certified folds pass through themselves (the model has
+no contact unless a scene names it, as Origami Simulator's; such an
+equilibrium is no valid fold, `barhinge.certificate.Certificate.valid_fold`).  The folds that are not certified are
 also counted by measured class (`failure_class`: saddle, free hinges, time
 limit near or far from equilibrium, stalled, error).  A gallery shows every
 100 % state.
@@ -138,6 +141,7 @@ def _fold_row(bh, mesh, percent: float, point: dict) -> tuple[dict, object]:
         wall_s=time.perf_counter() - t0, residual=float(cert.residual), reaction=float(cert.reaction),
         stability=cert.stability, n_negative=cert.n_negative, n_zero=cert.n_zero,
         max_strain=float(cert.max_bar_strain), winner=res.info.get("winner"),
+        self_intersections=cert.self_intersections, max_penetration=float(cert.max_penetration),
         attempts=[{"name": a.get("name"), "outcome": str(a.get("outcome", ""))[:200],
                    "time_s": a.get("time_s", a.get("time"))} for a in res.info.get("attempts", [])],
     )
@@ -253,6 +257,7 @@ def run(config: dict, map_points) -> dict:
     failures["error"] += sum(r["load"] != "ok" for r in rows)
     n_tries = len(outcomes)
     fraction = counts["certified"] / n_tries if n_tries else math.nan
+    crossing = [f for f in folds if f["outcome"] == "certified" and f.get("self_intersections")]
     fold_wall = float(sum(f.get("wall_s", 0.0) for f in folds))
     load_wall = float(sum(r["load_s"] for r in rows))
     certified = Claim.at_least(
@@ -273,6 +278,13 @@ def run(config: dict, map_points) -> dict:
             text="every file loads or is refused with a project error, and every fold ends certified, not "
                  "converged with its reason, diverged or stopped with a project error; none raises another "
                  "exception or returns a non-finite state"),
+        Claim.limitation(
+            "certified_but_self_intersecting", len(crossing), reference=counts["certified"],
+            text="certified equilibria whose sheet passes through itself (some pair of non-adjacent "
+                 "triangles intersects, `barhinge.contact.detect`): equilibria of the contact-free model, "
+                 "as Origami Simulator's, but no valid folds (`Certificate.valid_fold`); the contact term "
+                 "is opt-in (`terms=(..., 'contact')`, the contact study) (value: folds; reference: "
+                 "certified folds)"),
         Claim.at_most(
             "study_time", fold_wall + load_wall, TIME_GOAL_S, kind="performance",
             text=f"loading, triangulating and folding the whole corpus takes at most {TIME_GOAL_S:g} s of wall "
@@ -287,6 +299,8 @@ def run(config: dict, map_points) -> dict:
         "failure_classes": failures,
         "by_percent": by_pct,
         "certified_fraction": fraction,
+        "self_intersecting": [f"{r['pattern']} @ {f['percent']:g}" for r in loaded for f in r["folds"]
+                              if f in crossing],
         "undiagnosed": undiagnosed,
         "fold_wall_s": fold_wall,
         "load_wall_s": load_wall,
@@ -335,25 +349,26 @@ def report(doc: dict, out_dir: Path) -> None:
     r = doc["result"]
     cfg = doc["config"]
     lines = ["| pattern | vertices | percent | outcome | attempt that converged | residual | reaction | "
-             "stability (neg / zero modes) | max strain | wall (s) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "stability (neg / zero modes) | max strain | self-intersecting pairs | wall (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     diag = ["| pattern | percent | outcome | diagnosis |", "| --- | --- | --- | --- |"]
     for row in r["rows"]:
         if row["load"] != "ok":
-            lines.append(f"| {row['pattern']} | - | - | load {row['load']} | - | - | - | - | - | "
+            lines.append(f"| {row['pattern']} | - | - | load {row['load']} | - | - | - | - | - | - | "
                          f"{fmt(row['load_s'], 3)} |")
             diag.append(f"| {row['pattern']} | - | load {row['load']} | {_cell(row.get('error', ''))} |")
             continue
         for f in row["folds"]:
             pct = f"{100 * f['percent']:g}"
             if "residual" not in f:
-                lines.append(f"| {row['pattern']} | {row['vertices']} | {pct} | {f['outcome']} | - | - | - | - | - | "
+                lines.append(f"| {row['pattern']} | {row['vertices']} | {pct} | {f['outcome']} | - | - | - | - | - | - | "
                              f"{fmt(f['wall_s'], 3)} |")
             else:
                 modes = f"{f['stability']} ({fmt(f['n_negative'])} / {fmt(f['n_zero'])})"
                 lines.append(f"| {row['pattern']} | {row['vertices']} | {pct} | {f['outcome']} | "
                              f"{f.get('winner') or '-'} | {fmt(f['residual'], 2)} | {fmt(f['reaction'], 2)} | "
-                             f"{_cell(modes, 60)} | {fmt(f['max_strain'], 3)} | {fmt(f['wall_s'], 3)} |")
+                             f"{_cell(modes, 60)} | {fmt(f['max_strain'], 3)} | {fmt(f.get('self_intersections'))} | "
+                             f"{fmt(f['wall_s'], 3)} |")
             if f["outcome"] != "certified":
                 diag.append(f"| {row['pattern']} | {pct} | {f['outcome']} ({failure_class(f).replace('_', ' ')}) | "
                             f"{_cell(diagnosis(f), 300) or '**none**'} |")
@@ -367,7 +382,9 @@ def report(doc: dict, out_dir: Path) -> None:
         f"Every loaded pattern folded from the flat sheet at {', '.join(f'{100 * p:g}' for p in cfg['percents'])} % "
         f"with `barhinge.fold(scene)` (the default path), tolerance {fmt(cfg['tol'])} on the relative residual, "
         f"{fmt(cfg['time_limit'])} s per fold.  Certified: {r['outcomes']['certified']} of "
-        f"{sum(r['outcomes'].values())} ({fmt(100 * r['certified_fraction'], 3)} %).  Fold time "
+        f"{sum(r['outcomes'].values())} ({fmt(100 * r['certified_fraction'], 3)} %), of which "
+        f"{len(r.get('self_intersecting', []))} pass through themselves (no contact term: equilibria of the "
+        "model, not valid folds).  Fold time "
         f"{fmt(r['fold_wall_s'])} s, load and triangulation {fmt(r['load_wall_s'])} s (executor: "
         f"{doc.get('provenance', {}).get('executor', '?')}).\n\n"
         "## Outcomes per percent\n\n" + "\n".join(per_pct) + "\n\n"

@@ -17,7 +17,8 @@ def test_quick_corpus_run_certifies_and_reports_every_fold(tmp_path):
     run_study(load_study("studies.corpus"), quick=True, out_dir=tmp_path, progress=False)
     doc = json.loads((tmp_path / "corpus" / "result.json").read_text())
     claims = {c["name"]: c for c in doc["claims"]}
-    assert set(claims) == {"certified_fraction", "every_failure_diagnosed", "no_crash", "study_time"}
+    assert set(claims) == {"certified_fraction", "every_failure_diagnosed", "no_crash", "study_time",
+                           "certified_but_self_intersecting"}
     assert doc["verdict"] == "pass", [c for c in doc["claims"] if not c["passed"]]
     assert claims["study_time"]["verdict"] == "not checked"  # the goal is for the whole corpus
     cfg = corpus.QUICK_CONFIG
@@ -37,6 +38,12 @@ def test_quick_corpus_run_certifies_and_reports_every_fold(tmp_path):
                 assert corpus.diagnosis(f)
         thumb = base64.b64decode(r["folds"][-1]["thumbnail_png_b64"])
         assert thumb[:8] == b"\x89PNG\r\n\x1a\n"
+    # every certified fold has its self-intersections counted; the limitation counts those with any
+    crossing = [f for r in rows for f in r["folds"] if f["outcome"] == "certified" and f["self_intersections"]]
+    assert all(isinstance(f["self_intersections"], int) for r in rows for f in r["folds"]
+               if f["outcome"] == "certified")
+    lim = claims["certified_but_self_intersecting"]
+    assert lim["kind"] == "limitation" and lim["value"] == len(crossing)
     frac = claims["certified_fraction"]
     assert frac["value"] == pytest.approx(frac["outcomes"]["certified"] / n_folds)
     # the gallery: one tile per 100 % shape, five per row, at most ~1600 px wide
