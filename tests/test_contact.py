@@ -305,3 +305,26 @@ def test_result_valid_fold_follows_the_intersections():
     assert r.valid_fold
     r.self_intersections = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
     assert r.status == "converged" and not r.valid_fold
+
+
+def test_default_path_with_contact_passes_over_an_attempt_that_converged_through_itself():
+    # squareBase at 100 % with contact: Newton's first attempt converges (relative residual
+    # below 1e-8) to a state where one pair of non-adjacent triangles crosses, since an edge
+    # can pass through an edge while every node stays a thickness from every triangle; the
+    # default path must record that attempt as failed and not return it as its winner
+    import warnings
+
+    from studies.data import data_dir
+
+    path = data_dir() / "patterns" / "origami-simulator" / "assets" / "Bases" / "squareBase.svg"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = bh.triangulate(bh.load(path))
+    t = 0.005 * float(np.ptp(mesh.vertices_3d, axis=0).max())
+    scene = bh.Scene(mesh, percent=1.0, terms=CONTACT, thickness=t)
+    newton = bh.fold(scene, solver="newton")
+    assert newton.status == "converged" and newton.self_intersections.count > 0
+    res = bh.fold(scene, attempts=["newton"])
+    first = res.info["attempts"][0]
+    assert first["outcome"].startswith("not converged") and "intersecting" in first["outcome"]
+    assert res.info["winner"] is None

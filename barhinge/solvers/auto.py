@@ -41,6 +41,15 @@ certificate says ``"not converged"`` with the measured residual, the last
 attempt's reason and, where the mesh has interior edges without a hinge
 spring, their count (:func:`free_hinges`).
 
+Contact
+-------
+Where the scene has the ``contact`` term, an attempt that converges
+to a state in which two non-adjacent triangles intersect
+(`barhinge.contact.detect`) counts as failed and the next one starts; the
+term's penalty and Newton's crossing guard act on nodes against triangles,
+so an edge can pass through an edge (the bird and open sink bases) and a
+relaxation can carry layers through each other.
+
 Time limit
 ----------
 With ``time_limit`` the attempt running when the total time is spent stops
@@ -275,6 +284,16 @@ def _attempts(tol: float, max_steps: int, start: float = 1.0):
     ]
 
 
+def _crossed(model, x) -> int:
+    """Intersecting triangle pairs of ``x`` where the model has the contact term, else 0."""
+    if getattr(model, "contact", None) is None:
+        return 0
+    from ..contact.detect import of_model
+
+    inter = of_model(model, x)
+    return 0 if inter is None else inter.count
+
+
 class _Stopped(BarhingeError):
     """An attempt that ended without an exception of its own but short of its goal."""
 
@@ -392,7 +411,13 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             x, rel, steps = outcome
             total_steps += int(steps)
             entry.update(outcome="converged", residual=float(rel))
-            done = (name, x)
+            inter = _crossed(model, x)
+            if inter:
+                # with contact a self-intersecting equilibrium is no fold (module doc, Contact)
+                last_reason = f"{name} converged to a state with {inter} intersecting triangle pairs"
+                entry.update(outcome=f"not converged: {last_reason}")
+            else:
+                done = (name, x)
         # an attempt stopped inside a solver may leave the model at an intermediate percent
         model.set_percent(target)
         entry["time_s"] = time.perf_counter() - ta
