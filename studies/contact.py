@@ -2,25 +2,25 @@
 
 Each pattern (Origami Simulator's ``Bases/`` and the flat-foldable
 tessellations of ``Tessellations/`` under ``data/patterns``) is triangulated
-with ``barhinge.triangulate`` and folded from the flat sheet to 100 % with the
-explicit solver (Origami Simulator's damped dynamics, which with contact
-checks every step for a node passing through a layer,
-`barhinge.contact.dynamics`) twice: without contact, and with the ``contact``
-term (`barhinge.contact`: a node-to-triangle
-penalty keeping every node ``thickness`` from every triangle it does not
-belong to; Zhu & Filipov 2019, Proc. R. Soc. A 475, 20190366, for penalty
-contact in origami) at a thickness of ``thickness_rel`` times the sheet's
-size and the default penalty stiffness.  Why explicit and not the default
-path: the default path's relaxation (kinetic-damping DR) takes steps that no
-energy test checks, and on the bird and square bases it carried layers
-through each other; Newton's line search is guarded by the contact term (a
-crossed trial state has infinite energy, `barhinge.contact.crossing`).  Every result carries ``Result.self_intersections`` (pairs of
-non-adjacent triangles that cross, `barhinge.contact.detect`), and its
-certificate refuses a self-intersecting state.
+with ``barhinge.triangulate`` and folded from the flat sheet to 100 % on the
+default path (``barhinge.fold(scene)``, `barhinge.solvers.auto`) twice:
+without contact, and with the ``contact`` term (`barhinge.contact`: a
+node-to-triangle penalty keeping every node ``thickness`` from every triangle
+it does not belong to; Zhu & Filipov 2019, Proc. R. Soc. A 475, 20190366, for
+penalty contact in origami) at a thickness of ``thickness_rel`` times the
+sheet's size and the default penalty stiffness.  With contact the default
+path passes over an attempt whose equilibrium self-intersects: the penalty
+and Newton's crossing guard act on nodes against triangles, so an edge can
+pass through an edge (Newton converged that way on the square and bird
+bases) and the relaxation can carry layers through each other (the open
+sink base).  ``time_limit`` bounds each fold.  Every result carries
+``Result.self_intersections`` (pairs of non-adjacent triangles that cross,
+`barhinge.contact.detect`), and its certificate refuses a self-intersecting
+state.
 
-Reported per pattern and run: the certificate's status, the number of
-intersecting triangle pairs and the deepest penetration, and with contact the
-smallest node-to-triangle gap over the thickness (1 is exactly ``thickness``
+Reported per pattern and run: the certificate's status, the attempt of the
+default path that converged, the number of intersecting triangle pairs and the
+deepest penetration, and with contact the smallest node-to-triangle gap over the thickness (1 is exactly ``thickness``
 apart; the penalty's accuracy is F / k below it).
 
 Claims: ``bases_certified_with_contact`` (robustness): every base folds with
@@ -54,10 +54,11 @@ CONFIG = {
     "tessellations": list(TESSELLATIONS),
     "thickness_rel": 0.005,
     "tol": 1e-8,
-    "max_steps": 1_000_000,
+    "max_steps": 100_000,
+    "time_limit": 600.0,
 }
 QUICK_CONFIG = {**CONFIG, "bases": ["pinwheelBase", "waterbombBase"], "tessellations": [],
-                "max_steps": 100_000}
+                "time_limit": 120.0}
 
 #: Outcomes of a run, in report order.
 OUTCOMES = ("certified", "intersecting", "not_converged", "error")
@@ -71,7 +72,7 @@ def points(config: dict) -> list[dict]:
             for contact in (False, True):
                 out.append({"group": group, "pattern": f"{folder}/{name}.svg", "contact": contact,
                             "thickness_rel": config["thickness_rel"], "tol": config["tol"],
-                            "max_steps": config["max_steps"]})
+                            "max_steps": config["max_steps"], "time_limit": config["time_limit"]})
     return out
 
 
@@ -91,8 +92,8 @@ def compute_point(point: dict) -> dict:
     t0 = time.perf_counter()
     try:
         scene = bh.Scene(mesh, percent=1.0, **kw)
-        res = bh.fold(scene, solver="explicit", tol=point["tol"], max_steps=point["max_steps"],
-                      check_every=1000)
+        res = bh.fold(scene, tol=point["tol"], max_steps=point["max_steps"],
+                      time_limit=point["time_limit"])
     except BarhingeError as exc:
         row.update(status="error", error=f"{type(exc).__name__}: {exc}", wall_s=time.perf_counter() - t0)
         return row
@@ -100,7 +101,7 @@ def compute_point(point: dict) -> dict:
     row.update(status=res.status, reason=res.certificate.reason, residual=res.certificate.residual,
                intersections=-1 if inter is None else inter.count,
                max_depth_rel=0.0 if inter is None else inter.max_depth / size,
-               wall_s=time.perf_counter() - t0)
+               winner=res.info.get("winner"), wall_s=time.perf_counter() - t0)
     if point["contact"]:
         model = bh.Model(scene)
         x = model.from_pattern_units(res.positions)
@@ -146,15 +147,15 @@ def run(config: dict, map_points) -> dict:
 
 def report(doc: dict, out_dir) -> None:
     """One table: pattern, contact, status, intersections, depth, gap."""
-    lines = [("| pattern | contact | outcome | status | intersecting pairs | deepest / size | "
+    lines = [("| pattern | contact | outcome | status | winner | intersecting pairs | deepest / size | "
               "min gap / thickness | wall (s) | note |"),
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in doc["result"]["rows"]:
         note = str(r.get("reason") or r.get("error") or "").replace("|", "\\|")[:120]
         lines.append(f"| {r['pattern']} | {'yes' if r['contact'] else 'no'} | {outcome(r)} | "
-                     f"{r['status']} | {r.get('intersections', '-')} | {fmt(r.get('max_depth_rel'), 2)} | "
+                     f"{r['status']} | {r.get('winner') or '-'} | {r.get('intersections', '-')} | {fmt(r.get('max_depth_rel'), 2)} | "
                      f"{fmt(r.get('min_gap_rel'), 4)} | {fmt(r.get('wall_s'), 3)} | {note} |")
-    body = ("Each pattern folded from flat to 100 % with the explicit solver, without and with the "
-            "contact term. Outcome: certified (converged, no self-intersection), intersecting (some pair of "
+    body = ("Each pattern folded from flat to 100 % on the default path (winner: the attempt that "
+            "converged), without and with the contact term. Outcome: certified (converged, no self-intersection), intersecting (some pair of "
             "non-adjacent triangles crosses), not_converged, error.\n\n" + "\n".join(lines) + "\n")
     write_report_md(out_dir, doc, body)
