@@ -920,6 +920,31 @@ LOAD_CASES = {
 }
 
 
+def _works_on_free_motion(X, f, supports, rtol: float = 1e-8) -> bool:
+    """Whether loads ``f`` do work on a rigid motion that ``supports`` leave free.
+
+    Parameters
+    ----------
+    X : ndarray, shape (n, 3)
+        Node positions.
+    f : ndarray, shape (n, 3)
+        Nodal forces.
+    supports : list of (int, str)
+        ``(node, component)`` pairs.
+    rtol : float
+        Work relative to ``|f| |X|`` counted as zero.
+    """
+    from barhinge.solvers.rigid import rigid_modes
+
+    basis = rigid_modes(X)  # (3n, 6) orthonormal
+    rows = [3 * i + "xyz".index(c) for i, c in supports]
+    _, s, vt = np.linalg.svd(basis[rows], full_matrices=True)
+    rank = int(np.count_nonzero(s > 1e-10 * max(s[0] if s.size else 0.0, 1e-300)))
+    free = basis @ vt[rank:].T
+    work = free.T @ f.ravel()
+    return bool(np.linalg.norm(work) > rtol * np.linalg.norm(f) * max(np.sqrt(X.shape[0]), 1.0))
+
+
 def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     """Loads and supports of a standard load case on a folded sheet.
 
@@ -987,6 +1012,11 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
         # pull about the held side when the two sides of a folded sheet are offset from each other
         guide = hi[np.argmin(np.linalg.norm(X[hi] - X[hi].mean(axis=0), axis=1))]
         supports = [(int(i), comp) for i in lo] + [(int(guide), k) for k in "xyz" if k != comp]
+        if _works_on_free_motion(X, f, supports):
+            # the held side does not take the pull's moments (its nodes all at one height, e.g. a
+            # folded hypar's two corners): hold its middle node across the pull as well
+            anchor = lo[np.argmin(np.linalg.norm(X[lo] - X[lo].mean(axis=0), axis=1))]
+            supports += [(int(anchor), k) for k in "xyz" if k != comp]
     elif name.startswith("bend"):
         lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
         mid_value = 0.5 * (Q[:, axis].min() + Q[:, axis].max())

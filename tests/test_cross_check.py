@@ -341,3 +341,26 @@ def test_rigid_motions_load_neither_model(miura):
         assert np.abs(Ks @ u).max() < 1e-9 * abs(Ks).max() * np.abs(u).max()
         res = shell.result(u)
         assert res.energy < 1e-18 * abs(Ks).max() * np.abs(u).max() ** 2 * shell.n_dofs
+
+
+def test_stretch_case_on_a_sheet_whose_held_side_is_level_is_supported():
+    """hypar.svg at 50 %: the held side is two corners at one height, so the x supports take no moment
+    about y; the case holds that side's middle node across the pull too, and both models stay in
+    equilibrium (reactions cancel the load's net force)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bh.PatternWarning)
+        mesh = bh.triangulate(bh.load(cc._find_pattern("hypar.svg")))
+    size = float(np.ptp(mesh.vertices, axis=0).max())
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
+    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
+    result = bh.fold(scene)
+    assert result.converged
+    X = result.positions
+    f, sup = cc.natural_load_case(mesh, X, "stretch-x", 1e-3 * size)
+    check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
+    case = check.cases["s"]
+    for R in (case.reaction_bh, case.reaction_shell):
+        assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
+    assert 0.0 < case.stiffness_ratio < math.inf
