@@ -772,6 +772,10 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
     auto = minimal_supports(x, user, comps)
     held = user | auto
     free = np.flatnonzero(~held.ravel())
+    for name, f in cases.items():
+        if not np.any(f.ravel()[free]):
+            raise SceneError(f"cross_check: load case {name!r} acts only on supported components, so neither "
+                             "model deforms; load a free node")
     if auto.any():
         for name, f in cases.items():
             try:
@@ -1021,6 +1025,10 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
         lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
         mid_value = 0.5 * (Q[:, axis].min() + Q[:, axis].max())
         d = np.abs(Q[:, axis] - mid_value)
+        d[np.concatenate([lo, hi])] = np.inf  # a load on the supports would bend nothing
+        if not np.isfinite(d).any():
+            raise SceneError(f"load case {name!r}: every node lies on the two supported sides along {comp} "
+                             "(a sheet with no node between them); refine the mesh or pick another case")
         mid = np.flatnonzero(d <= d.min() + tol)
         f[mid, 2] = -force / mid.size
         supports = [(int(i), "z") for i in np.concatenate([lo, hi])]

@@ -364,3 +364,23 @@ def test_stretch_case_on_a_sheet_whose_held_side_is_level_is_supported():
     for R in (case.reaction_bh, case.reaction_shell):
         assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
     assert 0.0 < case.stiffness_ratio < math.inf
+
+
+def test_a_load_on_supported_components_only_is_refused(miura):
+    """Loads that fall on held components deform neither model: the compliance is zero and the
+    stiffness ratio undefined (it was a ZeroDivisionError)."""
+    scene, result, supports, f1, _ = miura
+    f = np.zeros_like(f1)
+    node, comp = supports[0]
+    f[node, "xyz".index(comp)] = 1e-4
+    with pytest.raises(bh.SceneError, match="only on supported components"):
+        cc.cross_check(result, {"on-support": f}, scene=scene, supports=supports)
+
+
+def test_bend_case_refuses_a_sheet_with_no_node_between_its_sides():
+    """diagonal-cp.fold (a square of two triangles): its four corners are all on the two supported
+    sides, so three-point bending has no node to push (it loaded the supports: ZeroDivisionError)."""
+    mesh = bh.triangulate(bh.load(cc._find_pattern("diagonal-cp.fold")))
+    X = mesh.vertices_3d
+    with pytest.raises(bh.SceneError, match="no node between"):
+        cc.natural_load_case(mesh, X, "bend-x")
