@@ -128,7 +128,7 @@ def main(argv=None):
         try:
             cp = subprocess.run([sys.executable, __file__, "--child", str(f), "--percent", str(args.percent),
                                  "--time-limit", str(args.time_limit), "--max-facets", str(args.max_facets)],
-                                capture_output=True, text=True, timeout=args.timeout)
+                                capture_output=True, text=True, timeout=args.timeout, check=False)
             rec = json.loads(cp.stdout.strip().splitlines()[-1]) if cp.returncode == 0 else \
                 {"fold": "crash", "detail": cp.stderr.strip().splitlines()[-1:] or ["?"], "cases": {}}
         except subprocess.TimeoutExpired:

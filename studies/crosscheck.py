@@ -915,8 +915,12 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
 # --------------------------------------------------------- natural load cases
 #: Load cases :func:`natural_load_case` builds, with what each does.
 LOAD_CASES = {
-    "stretch-x": "pull the max-x side along +x, the min-x side held in x, a guide (y, z held) mid pulled side",
-    "stretch-y": "pull the max-y side along +y, the min-y side held in y, a guide (x, z held) mid pulled side",
+    "stretch-x": ("pull the max-x side along +x, the min-x side held in x, a guide (y, z held) mid pulled side; "
+                  "where the pull would still turn the sheet, the held side's middle node held across too, "
+                  "then the whole held side clamped"),
+    "stretch-y": ("pull the max-y side along +y, the min-y side held in y, a guide (x, z held) mid pulled side; "
+                  "where the pull would still turn the sheet, the held side's middle node held across too, "
+                  "then the whole held side clamped"),
     "bend-x": "three-point bending along x: both x sides held in z, the nodes nearest mid-x pushed -z",
     "bend-y": "three-point bending along y: both y sides held in z, the nodes nearest mid-y pushed -z",
     "compress-z": "push the top (max-z) nodes along -z, the bottom (min-z) nodes held in z",
@@ -1021,6 +1025,12 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
             # folded hypar's two corners): hold its middle node across the pull as well
             anchor = lo[np.argmin(np.linalg.norm(X[lo] - X[lo].mean(axis=0), axis=1))]
             supports += [(int(anchor), k) for k in "xyz" if k != comp]
+        if _works_on_free_motion(X, f, supports):
+            # still free (hypar pulled along y): clamp the held side
+            supports = sorted({(int(i), k) for i in lo for k in "xyz"} | set(supports))
+        if _works_on_free_motion(X, f, supports):
+            raise SceneError(f"load case {name!r}: even with the min-{comp} side clamped the pull turns the "
+                             "sheet about a free axis; pass your own loads and supports to cross_check")
     elif name.startswith("bend"):
         lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
         mid_value = 0.5 * (Q[:, axis].min() + Q[:, axis].max())

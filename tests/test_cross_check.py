@@ -358,12 +358,13 @@ def test_stretch_case_on_a_sheet_whose_held_side_is_level_is_supported():
     result = bh.fold(scene)
     assert result.converged
     X = result.positions
-    f, sup = cc.natural_load_case(mesh, X, "stretch-x", 1e-3 * size)
-    check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
-    case = check.cases["s"]
-    for R in (case.reaction_bh, case.reaction_shell):
-        assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
-    assert 0.0 < case.stiffness_ratio < math.inf
+    for name in ("stretch-x", "stretch-y"):
+        f, sup = cc.natural_load_case(mesh, X, name, 1e-3 * size)
+        check = cc.cross_check(result, {name: f}, scene=scene, supports=sup, levels=(1, 2))
+        case = check.cases[name]
+        for R in (case.reaction_bh, case.reaction_shell):
+            assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
+        assert 0.0 < case.stiffness_ratio < math.inf
 
 
 def test_a_load_on_supported_components_only_is_refused(miura):
