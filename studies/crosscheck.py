@@ -983,7 +983,8 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     Raises
     ------
     barhinge.SceneError
-        An unknown case, or a side that has no nodes or coincides with another.
+        An unknown case, a pattern of several separate pieces, or a side that
+        has no nodes or coincides with another.
     """
     from barhinge.errors import SceneError
 
@@ -995,6 +996,15 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     size = float(np.ptp(X, axis=0).max())
     tol = 1e-6 * max(size, float(np.ptp(Q, axis=0).max()))
 
+    from scipy.sparse.csgraph import connected_components
+
+    E = np.asarray(mesh.edges, dtype=np.int64).reshape(-1, 2)
+    pieces = connected_components(sp.coo_matrix((np.ones(E.shape[0]), (E[:, 0], E[:, 1])), shape=(n, n)),
+                                  directed=False)[0]
+    if pieces > 1:
+        raise SceneError(f"load case {name!r}: the pattern is {pieces} separate pieces (several models on one "
+                         "sheet); a natural load case loads one sheet: cross-check each piece on its own or pass "
+                         "your own loads and supports to cross_check")
     T = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     bpairs = _boundary_pairs(T, n)
     on_boundary = np.zeros(n, bool)

@@ -385,3 +385,16 @@ def test_bend_case_refuses_a_sheet_with_no_node_between_its_sides():
     X = mesh.vertices_3d
     with pytest.raises(bh.SceneError, match="no node between"):
         cc.natural_load_case(mesh, X, "bend-x")
+
+
+def test_natural_load_cases_refuse_a_pattern_of_separate_pieces():
+    """squaretwistManyAngles.svg is nine separate square twists on one sheet: no natural load case
+    balances on every piece (cross_check refused each case as unbalanced on some piece)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bh.PatternWarning)
+        mesh = bh.triangulate(bh.load(cc._find_pattern("squaretwistManyAngles.svg")))
+    for name in ("stretch-x", "bend-y"):
+        with pytest.raises(bh.SceneError, match="9 separate pieces"):
+            cc.natural_load_case(mesh, mesh.vertices_3d, name)
