@@ -928,7 +928,7 @@ LOAD_CASES = {
 }
 
 
-def _works_on_free_motion(X, f, supports, rtol: float = 1e-8) -> bool:
+def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = 1e-5) -> bool:
     """Whether loads ``f`` do work on a rigid motion that ``supports`` leave free.
 
     Parameters
@@ -941,13 +941,19 @@ def _works_on_free_motion(X, f, supports, rtol: float = 1e-8) -> bool:
         ``(node, component)`` pairs.
     rtol : float
         Work relative to ``|f| |X|`` counted as zero.
+    rank_tol : float
+        Singular value of the supports' restraint of the (orthonormal) rigid
+        motions, relative to the largest, below which a motion counts as
+        free: supports that hold a motion only to the fold's precision (a
+        folded cube net's held nodes on one line with the guide to 1e-7)
+        leave the stress-free shell a mechanism.
     """
     from barhinge.solvers.rigid import rigid_modes
 
     basis = rigid_modes(X)  # (3n, 6) orthonormal
     rows = [3 * i + "xyz".index(c) for i, c in supports]
     _, s, vt = np.linalg.svd(basis[rows], full_matrices=True)
-    rank = int(np.count_nonzero(s > 1e-10 * max(s[0] if s.size else 0.0, 1e-300)))
+    rank = int(np.count_nonzero(s > rank_tol * max(s[0] if s.size else 0.0, 1e-300)))
     free = basis @ vt[rank:].T
     work = free.T @ f.ravel()
     return bool(np.linalg.norm(work) > rtol * np.linalg.norm(f) * max(np.sqrt(X.shape[0]), 1.0))

@@ -398,3 +398,25 @@ def test_natural_load_cases_refuse_a_pattern_of_separate_pieces():
     for name in ("stretch-x", "bend-y"):
         with pytest.raises(bh.SceneError, match="9 separate pieces"):
             cc.natural_load_case(mesh, mesh.vertices_3d, name)
+
+
+def test_stretch_supports_that_hold_a_rotation_only_to_fold_precision_are_strengthened():
+    """cubeunwrapping.svg at 50 %, stretch-y: the held side and the guide lie on one line to 1e-7, so
+    the supports leave the stress-free shell a mechanism (SingularSystemError at level 1); the case
+    clamps the held side and both models solve."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bh.PatternWarning)
+        mesh = bh.triangulate(bh.load(cc._find_pattern("cubeunwrapping.svg")))
+    size = float(np.ptp(mesh.vertices, axis=0).max())
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
+    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
+    result = bh.fold(scene)
+    assert result.converged
+    f, sup = cc.natural_load_case(mesh, result.positions, "stretch-y", 1e-3 * size)
+    check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
+    case = check.cases["s"]
+    for R in (case.reaction_bh, case.reaction_shell):
+        assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
+    assert 0.0 < case.stiffness_ratio < math.inf
