@@ -772,6 +772,10 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
     auto = minimal_supports(x, user, comps)
     held = user | auto
     free = np.flatnonzero(~held.ravel())
+    for name, f in cases.items():
+        if not np.any(f.ravel()[free]):
+            raise SceneError(f"cross_check: load case {name!r} acts only on supported components, so neither "
+                             "model deforms; load a free node")
     if auto.any():
         for name, f in cases.items():
             try:
@@ -911,13 +915,48 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
 # --------------------------------------------------------- natural load cases
 #: Load cases :func:`natural_load_case` builds, with what each does.
 LOAD_CASES = {
-    "stretch-x": "pull the max-x side along +x, the min-x side held in x, a guide (y, z held) mid pulled side",
-    "stretch-y": "pull the max-y side along +y, the min-y side held in y, a guide (x, z held) mid pulled side",
+    "stretch-x": ("pull the max-x side along +x, the min-x side held in x, a guide (y, z held) mid pulled side; "
+                  "where the pull would still turn the sheet, the held side's middle node held across too, "
+                  "then the whole held side clamped"),
+    "stretch-y": ("pull the max-y side along +y, the min-y side held in y, a guide (x, z held) mid pulled side; "
+                  "where the pull would still turn the sheet, the held side's middle node held across too, "
+                  "then the whole held side clamped"),
     "bend-x": "three-point bending along x: both x sides held in z, the nodes nearest mid-x pushed -z",
     "bend-y": "three-point bending along y: both y sides held in z, the nodes nearest mid-y pushed -z",
     "compress-z": "push the top (max-z) nodes along -z, the bottom (min-z) nodes held in z",
     "twist-z": "twist the top nodes about the vertical axis (tangential forces), the bottom held in x, y, z",
 }
+
+
+def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = 1e-5) -> bool:
+    """Whether loads ``f`` do work on a rigid motion that ``supports`` leave free.
+
+    Parameters
+    ----------
+    X : ndarray, shape (n, 3)
+        Node positions.
+    f : ndarray, shape (n, 3)
+        Nodal forces.
+    supports : list of (int, str)
+        ``(node, component)`` pairs.
+    rtol : float
+        Work relative to ``|f| |X|`` counted as zero.
+    rank_tol : float
+        Singular value of the supports' restraint of the (orthonormal) rigid
+        motions, relative to the largest, below which a motion counts as
+        free: supports that hold a motion only to the fold's precision (a
+        folded cube net's held nodes on one line with the guide to 1e-7)
+        leave the stress-free shell a mechanism.
+    """
+    from barhinge.solvers.rigid import rigid_modes
+
+    basis = rigid_modes(X)  # (3n, 6) orthonormal
+    rows = [3 * i + "xyz".index(c) for i, c in supports]
+    _, s, vt = np.linalg.svd(basis[rows], full_matrices=True)
+    rank = int(np.count_nonzero(s > rank_tol * max(s[0] if s.size else 0.0, 1e-300)))
+    free = basis @ vt[rank:].T
+    work = free.T @ f.ravel()
+    return bool(np.linalg.norm(work) > rtol * np.linalg.norm(f) * max(np.sqrt(X.shape[0]), 1.0))
 
 
 def natural_load_case(mesh, positions, name: str, force: float = 1.0):
@@ -950,7 +989,8 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     Raises
     ------
     barhinge.SceneError
-        An unknown case, or a side that has no nodes or coincides with another.
+        An unknown case, a pattern of several separate pieces, or a side that
+        has no nodes or coincides with another.
     """
     from barhinge.errors import SceneError
 
@@ -962,6 +1002,15 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
     size = float(np.ptp(X, axis=0).max())
     tol = 1e-6 * max(size, float(np.ptp(Q, axis=0).max()))
 
+    from scipy.sparse.csgraph import connected_components
+
+    E = np.asarray(mesh.edges, dtype=np.int64).reshape(-1, 2)
+    pieces = connected_components(sp.coo_matrix((np.ones(E.shape[0]), (E[:, 0], E[:, 1])), shape=(n, n)),
+                                  directed=False)[0]
+    if pieces > 1:
+        raise SceneError(f"load case {name!r}: the pattern is {pieces} separate pieces (several models on one "
+                         "sheet); a natural load case loads one sheet: cross-check each piece on its own or pass "
+                         "your own loads and supports to cross_check")
     T = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     bpairs = _boundary_pairs(T, n)
     on_boundary = np.zeros(n, bool)
@@ -987,10 +1036,25 @@ def natural_load_case(mesh, positions, name: str, force: float = 1.0):
         # pull about the held side when the two sides of a folded sheet are offset from each other
         guide = hi[np.argmin(np.linalg.norm(X[hi] - X[hi].mean(axis=0), axis=1))]
         supports = [(int(i), comp) for i in lo] + [(int(guide), k) for k in "xyz" if k != comp]
+        if _works_on_free_motion(X, f, supports):
+            # the held side does not take the pull's moments (its nodes all at one height, e.g. a
+            # folded hypar's two corners): hold its middle node across the pull as well
+            anchor = lo[np.argmin(np.linalg.norm(X[lo] - X[lo].mean(axis=0), axis=1))]
+            supports += [(int(anchor), k) for k in "xyz" if k != comp]
+        if _works_on_free_motion(X, f, supports):
+            # still free (hypar pulled along y): clamp the held side
+            supports = sorted({(int(i), k) for i in lo for k in "xyz"} | set(supports))
+        if _works_on_free_motion(X, f, supports):
+            raise SceneError(f"load case {name!r}: even with the min-{comp} side clamped the pull turns the "
+                             "sheet about a free axis; pass your own loads and supports to cross_check")
     elif name.startswith("bend"):
         lo, hi = side(Q[:, axis], False), side(Q[:, axis], True)
         mid_value = 0.5 * (Q[:, axis].min() + Q[:, axis].max())
         d = np.abs(Q[:, axis] - mid_value)
+        d[np.concatenate([lo, hi])] = np.inf  # a load on the supports would bend nothing
+        if not np.isfinite(d).any():
+            raise SceneError(f"load case {name!r}: every node lies on the two supported sides along {comp} "
+                             "(a sheet with no node between them); refine the mesh or pick another case")
         mid = np.flatnonzero(d <= d.min() + tol)
         f[mid, 2] = -force / mid.size
         supports = [(int(i), "z") for i in np.concatenate([lo, hi])]

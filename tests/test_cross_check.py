@@ -341,3 +341,82 @@ def test_rigid_motions_load_neither_model(miura):
         assert np.abs(Ks @ u).max() < 1e-9 * abs(Ks).max() * np.abs(u).max()
         res = shell.result(u)
         assert res.energy < 1e-18 * abs(Ks).max() * np.abs(u).max() ** 2 * shell.n_dofs
+
+
+def test_stretch_case_on_a_sheet_whose_held_side_is_level_is_supported():
+    """hypar.svg at 50 %: the held side is two corners at one height, so the x supports take no moment
+    about y; the case holds that side's middle node across the pull too, and both models stay in
+    equilibrium (reactions cancel the load's net force)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bh.PatternWarning)
+        mesh = bh.triangulate(bh.load(cc._find_pattern("hypar.svg")))
+    size = float(np.ptp(mesh.vertices, axis=0).max())
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
+    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
+    result = bh.fold(scene)
+    assert result.converged
+    X = result.positions
+    for name in ("stretch-x", "stretch-y"):
+        f, sup = cc.natural_load_case(mesh, X, name, 1e-3 * size)
+        check = cc.cross_check(result, {name: f}, scene=scene, supports=sup, levels=(1, 2))
+        case = check.cases[name]
+        for R in (case.reaction_bh, case.reaction_shell):
+            assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
+        assert 0.0 < case.stiffness_ratio < math.inf
+
+
+def test_a_load_on_supported_components_only_is_refused(miura):
+    """Loads that fall on held components deform neither model: the compliance is zero and the
+    stiffness ratio undefined (it was a ZeroDivisionError)."""
+    scene, result, supports, f1, _ = miura
+    f = np.zeros_like(f1)
+    node, comp = supports[0]
+    f[node, "xyz".index(comp)] = 1e-4
+    with pytest.raises(bh.SceneError, match="only on supported components"):
+        cc.cross_check(result, {"on-support": f}, scene=scene, supports=supports)
+
+
+def test_bend_case_refuses_a_sheet_with_no_node_between_its_sides():
+    """diagonal-cp.fold (a square of two triangles): its four corners are all on the two supported
+    sides, so three-point bending has no node to push (it loaded the supports: ZeroDivisionError)."""
+    mesh = bh.triangulate(bh.load(cc._find_pattern("diagonal-cp.fold")))
+    X = mesh.vertices_3d
+    with pytest.raises(bh.SceneError, match="no node between"):
+        cc.natural_load_case(mesh, X, "bend-x")
+
+
+def test_natural_load_cases_refuse_a_pattern_of_separate_pieces():
+    """squaretwistManyAngles.svg is nine separate square twists on one sheet: no natural load case
+    balances on every piece (cross_check refused each case as unbalanced on some piece)."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bh.PatternWarning)
+        mesh = bh.triangulate(bh.load(cc._find_pattern("squaretwistManyAngles.svg")))
+    for name in ("stretch-x", "bend-y"):
+        with pytest.raises(bh.SceneError, match="9 separate pieces"):
+            cc.natural_load_case(mesh, mesh.vertices_3d, name)
+
+
+def test_stretch_supports_that_hold_a_rotation_only_to_fold_precision_are_strengthened():
+    """cubeunwrapping.svg at 50 %, stretch-y: the held side and the guide lie on one line to 1e-7, so
+    the supports leave the stress-free shell a mechanism (SingularSystemError at level 1); the case
+    clamps the held side and both models solve."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bh.PatternWarning)
+        mesh = bh.triangulate(bh.load(cc._find_pattern("cubeunwrapping.svg")))
+    size = float(np.ptp(mesh.vertices, axis=0).max())
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
+    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
+    result = bh.fold(scene)
+    assert result.converged
+    f, sup = cc.natural_load_case(mesh, result.positions, "stretch-y", 1e-3 * size)
+    check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
+    case = check.cases["s"]
+    for R in (case.reaction_bh, case.reaction_shell):
+        assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
+    assert 0.0 < case.stiffness_ratio < math.inf
