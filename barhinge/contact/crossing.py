@@ -102,7 +102,7 @@ def _first_crossing(xa, xt, tri, lo, hi, h, start, items, mask):
         for i in range(i0, i1 + 1):
             for j in range(j0, j1 + 1):
                 for k in range(k0, k1 + 1):
-                    q = ((i * grid._P1) ^ (j * grid._P2) ^ (k * grid._P3)) & mask
+                    q = grid._bucket(i, j, k, mask)
                     for m in range(start[q], start[q + 1]):
                         t = items[m]
                         if mark[t] == p:

@@ -122,7 +122,7 @@ def _intersecting(x, tri, lo, hi, h, start, items, mask, eps, count_only, out, d
         for i in range(i0, i1 + 1):
             for j in range(j0, j1 + 1):
                 for k in range(k0, k1 + 1):
-                    q = ((i * grid._P1) ^ (j * grid._P2) ^ (k * grid._P3)) & mask
+                    q = grid._bucket(i, j, k, mask)
                     for m in range(start[q], start[q + 1]):
                         t = items[m]
                         if t <= s or mark[t] == s:

@@ -205,6 +205,25 @@ def energy(x, pairs, k, delta):
     return total
 
 
+@njit(cache=True, inline="always")
+def _scatter(out, pairs, i, la, lb, lc, g0, g1, g2):
+    """``out[p] += g`` and ``out[v] -= l_v g`` for the vertices v = a, b, c of pair ``i`` (weights
+    ``la, lb, lc`` of the closest point): the node-to-triangle force pattern of one pair."""
+    p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
+    out[p, 0] += g0
+    out[p, 1] += g1
+    out[p, 2] += g2
+    out[a, 0] -= la * g0
+    out[a, 1] -= la * g1
+    out[a, 2] -= la * g2
+    out[b, 0] -= lb * g0
+    out[b, 1] -= lb * g1
+    out[b, 2] -= lb * g2
+    out[c, 0] -= lc * g0
+    out[c, 1] -= lc * g1
+    out[c, 2] -= lc * g2
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def gradient(x, pairs, k, delta, grad):
     """Add dE/dx of every pair into ``grad`` (n, 3); return the largest force k (delta - d).
@@ -224,19 +243,7 @@ def gradient(x, pairs, k, delta, grad):
             fmax = f
         s = -f / d
         g0, g1, g2 = s * r0, s * r1, s * r2
-        p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
-        grad[p, 0] += g0
-        grad[p, 1] += g1
-        grad[p, 2] += g2
-        grad[a, 0] -= la * g0
-        grad[a, 1] -= la * g1
-        grad[a, 2] -= la * g2
-        grad[b, 0] -= lb * g0
-        grad[b, 1] -= lb * g1
-        grad[b, 2] -= lb * g2
-        grad[c, 0] -= lc * g0
-        grad[c, 1] -= lc * g1
-        grad[c, 2] -= lc * g2
+        _scatter(grad, pairs, i, la, lb, lc, g0, g1, g2)
     return fmax
 
 
@@ -252,19 +259,7 @@ def forces_with(x, pairs, k, delta, loads, fext):
         d = np.sqrt(dd)
         s = k * (delta - d) / d
         g0, g1, g2 = s * r0, s * r1, s * r2
-        p, a, b, c = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
-        fext[p, 0] += g0
-        fext[p, 1] += g1
-        fext[p, 2] += g2
-        fext[a, 0] -= la * g0
-        fext[a, 1] -= la * g1
-        fext[a, 2] -= la * g2
-        fext[b, 0] -= lb * g0
-        fext[b, 1] -= lb * g1
-        fext[b, 2] -= lb * g2
-        fext[c, 0] -= lc * g0
-        fext[c, 1] -= lc * g1
-        fext[c, 2] -= lc * g2
+        _scatter(fext, pairs, i, la, lb, lc, g0, g1, g2)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
