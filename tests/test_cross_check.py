@@ -343,20 +343,27 @@ def test_rigid_motions_load_neither_model(miura):
         assert res.energy < 1e-18 * abs(Ks).max() * np.abs(u).max() ** 2 * shell.n_dofs
 
 
-def test_stretch_case_on_a_sheet_whose_held_side_is_level_is_supported():
-    """hypar.svg at 50 %: the held side is two corners at one height, so the x supports take no moment
-    about y; the case holds that side's middle node across the pull too, and both models stay in
-    equilibrium (reactions cancel the load's net force)."""
+def _folded_paper(name):
+    """A shared pattern with a paper-like stiffness folded to 50 % on the default path (asserted
+    converged): mesh, its size, the scene and the result."""
     import warnings
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", bh.PatternWarning)
-        mesh = bh.triangulate(bh.load(cc._find_pattern("hypar.svg")))
+        mesh = bh.triangulate(bh.load(cc._find_pattern(name)))
     size = float(np.ptp(mesh.vertices, axis=0).max())
     paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
     scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
     result = bh.fold(scene)
     assert result.converged
+    return mesh, size, scene, result
+
+
+def test_stretch_case_on_a_sheet_whose_held_side_is_level_is_supported():
+    """hypar.svg at 50 %: the held side is two corners at one height, so the x supports take no moment
+    about y; the case holds that side's middle node across the pull too, and both models stay in
+    equilibrium (reactions cancel the load's net force)."""
+    mesh, size, scene, result = _folded_paper("hypar.svg")
     X = result.positions
     for name in ("stretch-x", "stretch-y"):
         f, sup = cc.natural_load_case(mesh, X, name, 1e-3 * size)
@@ -404,16 +411,7 @@ def test_stretch_supports_that_hold_a_rotation_only_to_fold_precision_are_streng
     """cubeunwrapping.svg at 50 %, stretch-y: the held side and the guide lie on one line to 1e-7, so
     the supports leave the stress-free shell a mechanism (SingularSystemError at level 1); the case
     clamps the held side and both models solve."""
-    import warnings
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", bh.PatternWarning)
-        mesh = bh.triangulate(bh.load(cc._find_pattern("cubeunwrapping.svg")))
-    size = float(np.ptp(mesh.vertices, axis=0).max())
-    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
-    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
-    result = bh.fold(scene)
-    assert result.converged
+    mesh, size, scene, result = _folded_paper("cubeunwrapping.svg")
     f, sup = cc.natural_load_case(mesh, result.positions, "stretch-y", 1e-3 * size)
     check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
     case = check.cases["s"]
