@@ -360,7 +360,7 @@ def _stability(k, n_free: int):
     else:
         from scipy.sparse.linalg import ArpackNoConvergence, eigsh
 
-        from .solvers.linear import lanczos_start, shifted_factor
+        from .solvers.linear import lanczos_rng, lanczos_start, shifted_factor
 
         _, tau, _ = shifted_factor(k)
         # every eigenvalue lies above -tau max|K_ii|: shift-invert below it finds the lowest first
@@ -369,7 +369,7 @@ def _stability(k, n_free: int):
         try:
             vals = eigsh(k.tocsc(), k=m, sigma=sigma, which="LM", return_eigenvectors=False,
                          ncv=min(n_free - 1, max(2 * m + 1, 30)), maxiter=2000,
-                         v0=lanczos_start(n_free))
+                         v0=lanczos_start(n_free), rng=lanczos_rng())
         except ArpackNoConvergence as exc:
             vals = np.asarray(exc.eigenvalues)
             if vals.size == 0:

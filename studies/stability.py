@@ -31,14 +31,15 @@ run's outcome is ``nondeterministic`` (unless it is already wrong or a crash).
 Every budget is work, not wall time (explicit steps, Newton iterations and
 stages, the auto path's attempts without ``time_limit``), so the outcome does
 not depend on the machine's speed.  Measured on hypar at 100 %
-(2026-12-19): Newton's negative-curvature escape
-(`barhinge.solvers.newton._lowest_mode`) calls scipy's ``eigsh`` without a
-start vector, which SciPy (1.17.1 here) draws from a fresh OS-seeded generator on
-every call, so the escape direction differs in its last bits between runs;
-on this stalled continuation that decides whether the auto path's last
-attempt (``newton-many-stages``) ends at residual 3e-9 to 1e-8 (converged,
-tol 1e-8) or stalls at 6e-8.  Seeding ``eigsh`` makes the same fold identical
-bit for bit in two processes.
+(2026-12-19 and 12-20): Newton's negative-curvature escape
+(`barhinge.solvers.newton._lowest_mode`) called scipy's ``eigsh`` first
+without a start vector and then without ``rng``, from which SciPy (1.17.1
+here) draws ARPACK's restart vectors with a fresh OS-seeded generator on
+every call; on the clustered lowest eigenvalues of this sheet the escape
+direction then differed between identical calls, which decided whether the
+auto path's last attempt (``newton-many-stages``) converged or stalled.
+Seeding both (`barhinge.solvers.linear.lanczos_start`, ``lanczos_rng``) makes
+the same fold identical bit for bit in one process and in two.
 
 Claims (robustness, outcomes counted and shown separately):
 

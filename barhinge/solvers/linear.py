@@ -66,6 +66,27 @@ def lanczos_start(n: int) -> np.ndarray:
     return np.random.default_rng(20260101).standard_normal(n)
 
 
+def lanczos_rng() -> np.random.Generator:
+    """A seeded generator for the vectors ARPACK draws when it restarts (`eigsh` ``rng``).
+
+    ARPACK draws a fresh random vector whenever its Krylov space becomes
+    invariant before ``ncv`` vectors, which a cluster of equal eigenvalues
+    (a sheet's mechanisms, identical pieces) causes.  SciPy (1.15 and later)
+    draws it from ``rng``, by default a generator seeded from the operating
+    system's entropy on every call, so two identical calls return different
+    vectors of the cluster.  Measured on hypar at 100 % (2026-12-20): one of
+    the seven escape-mode calls of the auto path differed between calls with
+    bit-identical input, and the fold converged in one run and stalled in
+    the next.  A new generator with a fixed seed per call makes each call a
+    function of its input alone.
+
+    Returns
+    -------
+    numpy.random.Generator
+    """
+    return np.random.default_rng(20261220)
+
+
 def _loads(model) -> np.ndarray:
     f = getattr(model, "loads", None)
     if f is None:
@@ -500,7 +521,7 @@ def eigenmodes(model, x=None, k: int = 10, supports: str = "none"):
         diag = np.abs(kmat.diagonal())
         sigma = -1e-6 * float(diag.max())
         vals, vecs = eigsh(kmat.tocsc(), k=k, sigma=sigma, which="LM",
-                           v0=lanczos_start(kmat.shape[0]))
+                           v0=lanczos_start(kmat.shape[0]), rng=lanczos_rng())
         order = np.argsort(vals)
         vals, vecs = vals[order], vecs[:, order]
     modes = np.zeros((k, 3 * n))
@@ -536,7 +557,7 @@ def count_mechanisms(model, x=None, rtol: float = 1e-9, supports: str = "none",
         lam_max = float(np.max(np.abs(vals)))
     else:
         lam_max = float(eigsh(kmat, k=1, which="LA", return_eigenvectors=False,
-                                  v0=lanczos_start(kmat.shape[0]))[0])
+                                  v0=lanczos_start(kmat.shape[0]), rng=lanczos_rng())[0])
         vals, _ = eigenmodes(model, x, k, supports)
         if np.count_nonzero(np.abs(vals) <= rtol * lam_max) == len(vals):
             raise SolverDidNotConvergeError(

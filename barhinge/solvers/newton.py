@@ -77,7 +77,7 @@ from scipy.sparse.linalg import ArpackNoConvergence, LinearOperator, eigsh
 from .. import options
 from ..errors import SceneError, SolverDidNotConvergeError
 from .factorization import Cholesky
-from .linear import SolverClock, StaticProblem, lanczos_start, shifted_factor
+from .linear import SolverClock, StaticProblem, lanczos_rng, lanczos_start, shifted_factor
 from .rigid import check_balanced
 
 
@@ -130,6 +130,14 @@ def _radius(x: np.ndarray) -> float:
 #: Restarts of shift-invert Lanczos in `_lowest_mode` (first try; twice that on the retry).
 LANCZOS_MAXITER = 300
 
+#: Unknowns up to which `_lowest_mode` uses a dense eigensolver.  LAPACK's
+#: ``dsyevr`` cannot fail to converge, while single-vector Lanczos does on the
+#: clustered lowest eigenvalues of a sheet with mechanisms (hypar at 100 %,
+#: 285 unknowns: ``ArpackNoConvergence`` at k = 1, and at k = 4 in some runs);
+#: its cost, measured single-threaded under load (2026-12-20), is 0.007 s at
+#: 500 unknowns, 0.11 s at 1,000 and 0.69 s at 2,000.
+DENSE_ESCAPE_LIMIT = 1000
+
 
 def _lowest_mode(k, tau: float, chol: Cholesky | None = None):
     """Lowest eigenpair of a sparse symmetric ``K`` with ``K + tau diag|K|`` definite.
@@ -139,7 +147,7 @@ def _lowest_mode(k, tau: float, chol: Cholesky | None = None):
     positive definite, so its inverse is applied by a Cholesky factorisation
     (``chol``, whose symbolic analysis of ``K``'s pattern is reused).
     """
-    if k.shape[0] <= 200:
+    if k.shape[0] <= DENSE_ESCAPE_LIMIT:
         vals, vecs = scipy.linalg.eigh(k.toarray(), subset_by_index=(0, 0))
         return float(vals[0]), vecs[:, 0]
     sigma = -1.01 * tau * float(np.abs(k.diagonal()).max())
@@ -156,14 +164,15 @@ def _lowest_mode(k, tau: float, chol: Cholesky | None = None):
     # 6,000-unknown sheet (rose.svg) whose lowest eigenvalues cluster
     try:
         vals, vecs = eigsh(k, k=1, sigma=sigma, which="LM", maxiter=LANCZOS_MAXITER, OPinv=opinv,
-                           v0=lanczos_start(k.shape[0]))
+                           v0=lanczos_start(k.shape[0]), rng=lanczos_rng())
     except ArpackNoConvergence:
         # a cluster of (nearly) equal lowest eigenvalues, as many mechanisms
         # give, slows single-vector Lanczos; any vector of the cluster escapes
         # as well, so ask for a few with a wider Krylov space
         try:
             vals, vecs = eigsh(k, k=4, sigma=sigma, which="LM", ncv=min(k.shape[0] - 1, 60),
-                               maxiter=2 * LANCZOS_MAXITER, OPinv=opinv, v0=lanczos_start(k.shape[0]))
+                               maxiter=2 * LANCZOS_MAXITER, OPinv=opinv, v0=lanczos_start(k.shape[0]),
+                               rng=lanczos_rng())
         except ArpackNoConvergence as exc:
             raise SolverDidNotConvergeError(
                 f"Newton: the lowest mode of an indefinite tangent stiffness ({k.shape[0]} unknowns) "

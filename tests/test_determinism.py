@@ -1,0 +1,55 @@
+"""Same input, same bits: the eigen-solves that steer Newton.
+
+ARPACK draws a random vector whenever its Krylov space becomes invariant
+before it is full, which a cluster of (nearly) equal eigenvalues causes: the
+mechanisms of a sheet, identical pieces.  SciPy draws it from an
+entropy-seeded generator unless ``eigsh`` gets ``rng``
+(`barhinge.solvers.linear.lanczos_rng`).  On hypar at 100 % this made the
+auto path converge in one run and stall in the next.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import eigsh
+
+from barhinge.solvers import linear, newton
+from studies.data import data_dir
+
+
+def _hypar_escape_tangent() -> tuple[sp.csc_matrix, float]:
+    """The recorded escape call on hypar at 100 % (data/README.md, ``regression/``)."""
+    z = np.load(data_dir() / "regression" / "hypar_escape_tangent.npz")
+    k = sp.csc_matrix((z["data"], z["indices"], z["indptr"]), shape=tuple(z["shape"]))
+    return k, float(z["tau"])
+
+
+def _clustered(n_blocks: int = 100) -> sp.csc_matrix:
+    """Block diagonal of identical symmetric 3x3 blocks: each eigenvalue ``n_blocks``-fold."""
+    block = np.array([[1.0, 2.0, 0.0], [2.0, 1.0, 1.0], [0.0, 1.0, 3.0]])
+    return sp.block_diag([block] * n_blocks).tocsc()
+
+
+def test_escape_mode_on_hypar_repeats_bit_for_bit(monkeypatch):
+    monkeypatch.setattr(newton, "DENSE_ESCAPE_LIMIT", 0)  # the shift-invert Lanczos path
+    k, tau = _hypar_escape_tangent()
+    runs = [newton._lowest_mode(k, tau) for _ in range(4)]
+    lowest = float(np.linalg.eigvalsh(k.toarray())[0])
+    for val, vec in runs:
+        assert abs(val - lowest) <= 1e-8 * np.abs(k.diagonal()).max()
+        assert np.linalg.norm(k @ vec - val * vec) <= 1e-6 * np.abs(k.diagonal()).max()
+    for val, vec in runs[1:]:
+        assert val == runs[0][0]
+        assert np.array_equal(vec, runs[0][1])
+
+
+def test_restart_vectors_come_from_the_seeded_generator():
+    """On an exact cluster ARPACK restarts: unseeded calls differ, seeded ones agree."""
+    k = _clustered()
+    n = k.shape[0]
+    seeded = [eigsh(k, k=4, sigma=-2.0, which="LM", v0=linear.lanczos_start(n),
+                    rng=linear.lanczos_rng())[1] for _ in range(3)]
+    assert all(np.array_equal(v, seeded[0]) for v in seeded)
+    unseeded = [eigsh(k, k=4, sigma=-2.0, which="LM", v0=linear.lanczos_start(n))[1] for _ in range(8)]
+    assert any(not np.array_equal(v, unseeded[0]) for v in unseeded)
