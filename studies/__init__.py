@@ -72,6 +72,15 @@ when the sweep stops below 10k nodes) is marked by the study itself with
 out of the verdict; a study whose every judged claim is not checked has the
 verdict "not checked", which does not fail the run.
 
+A study whose claims are wall times of its points (a time goal, a rate
+against a peer) names why in the optional module attribute ``TIMED`` (a
+string).  Its points then run one at a time in the runner's own process
+whatever ``--jobs`` or ``--scheduler`` ask (the runner says so on stderr and
+records the request in the provenance).  Measured: in the corpus run at
+a6abe42 with two workers on two cores, polygami.svg at 25 % ran out of its
+10 s limit; alone it converges in 3.5 to 3.7 s, so the limit decided the
+outcome by the load.
+
 Optional module attributes: ``NAME`` (defaults to the module's last name
 component), ``TITLE`` (defaults to the docstring's first line) and
 ``CACHE_DEPENDS`` (dotted names of modules or packages whose sources, with the

@@ -77,6 +77,9 @@ CERTIFIED_GOAL = 0.95
 #: Seconds for loading, triangulating and folding the whole corpus (issue 17's goal).
 TIME_GOAL_S = 600.0
 
+#: Why its points run one at a time whatever --jobs asks (studies package doc).
+TIMED = "each fold has a wall-clock time limit, and the study's time goal is the sum of its folds"
+
 CONFIG = {
     "patterns": "all",
     "percents": [0.25, 0.5, 0.75, 1.0],

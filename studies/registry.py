@@ -123,6 +123,12 @@ class Study:
         self.module.report(document, Path(out_dir))
 
     @property
+    def timed(self) -> str | None:
+        """Why the study's points must run one at a time (module attribute ``TIMED``), or None."""
+        reason = getattr(self.module, "TIMED", None)
+        return str(reason) if reason else None
+
+    @property
     def code_version(self) -> str:
         """SHA-256 over the study module's source and its ``CACHE_DEPENDS``.
 

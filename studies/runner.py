@@ -429,6 +429,13 @@ def run_study(
     cache = PointCache(Path(cache_dir or out / CACHE_DIRNAME) / study.name, study.name, study.code_version)
     prov = provenance.collect(REPO_ROOT, out, config, command=command)
     prov["started_utc"] = provenance.utc_now()
+    if study.timed and (jobs > 1 or scheduler is not None):
+        # a timed study's figures are wall times of single points: workers
+        # sharing the cores would measure each other (module doc, TIMED)
+        print(f"{study.name}: timed study ({study.timed}): its points run one at a time in this "
+              f"process, not with --jobs {jobs}" + (" / --scheduler" if scheduler else ""), file=sys.stderr)
+        prov["parallelism_requested"] = {"jobs": jobs, "scheduler": scheduler}
+        jobs, scheduler = 1, None
     t0 = time.perf_counter()
     with make_executor(jobs, scheduler) as executor:
         mapper = CachedMapper(study, cache, executor, fresh=fresh, progress=progress)

@@ -101,6 +101,9 @@ def peer_step_rates() -> dict[str, dict]:
     return dict(sorted(out.items()))
 
 
+#: Why its points run one at a time whatever --jobs asks (studies package doc).
+TIMED = "its claims are nanoseconds per node-step and threaded speed-ups"
+
 CONFIG = {
     "percent": 0.6,
     "step_cells": [4, 8, 16, 32, 64, 112],

@@ -103,6 +103,9 @@ STATIC_SPEEDUP_GOAL = 100.0
 BOX_PLEAT_GOAL_S = 3.0
 STATIC_VARIANTS = ("relax", "newton")
 
+#: Why its points run one at a time whatever --jobs asks (studies package doc).
+TIMED = "its claims are times to an accuracy and ratios of them"
+
 CONFIG = {
     "scenes": ["miura10", "flapping_bird", "huffman_waterbomb", "box_pleat_pyramid"],
     "solvers": list(VARIANTS),

@@ -310,3 +310,22 @@ def test_command_line_shows_a_progress_bar_of_points(tmp_path):
     assert "quadrature:compute_point: 100%" in done.stderr and f"{n}/{n}" in done.stderr
     assert "quadrature: PASS (accuracy 3/3)" in done.stdout
     assert done.stdout.splitlines()[-1] == "summary: 1 studies: 1 pass; claims: accuracy 3/3; exit 0"
+
+
+def test_timed_study_runs_its_points_in_this_process_whatever_jobs_asks(tmp_path, monkeypatch, capsys):
+    import studies.runner as runner
+
+    monkeypatch.setattr(fx, "TIMED", "its figures are wall times", raising=False)
+
+    def no_workers(jobs):
+        raise AssertionError(f"a timed study started {jobs} worker processes")
+
+    monkeypatch.setattr(runner, "ProcessExecutor", no_workers)
+    study = load_study("tests.studies_fixture")
+    assert study.timed == "its figures are wall times"
+    doc = run_study(study, quick=True, out_dir=tmp_path, jobs=2, progress=False)
+    assert doc["provenance"]["executor"] == "serial"
+    assert doc["provenance"]["parallelism_requested"] == {"jobs": 2, "scheduler": None}
+    assert "one at a time" in capsys.readouterr().err
+    # the numbers are those of the pure run
+    assert doc["result"] == run_study(study, quick=True, out_dir=tmp_path / "b", progress=False)["result"]
