@@ -770,7 +770,16 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
     user = np.asarray(model.fixed_dofs, bool).reshape(n, 3)
     comps = components_of(n, model.bars) if len(model.bars) else None
     auto = minimal_supports(x, user, comps)
-    held = user | auto
+    weak, weak_motions, restraint = _weakly_held(x, user | auto, comps)
+    for name, f in cases.items():
+        work = weak_motions.T @ f.ravel()
+        if np.linalg.norm(work) > 1e-8 * np.linalg.norm(f) * max(np.sqrt(n), 1.0):
+            raise SceneError(
+                f"cross_check: load case {name!r}: the supports hold a rigid motion only to "
+                f"{float(restraint.max()):.1e} of the others (the held nodes lie on one line, or in one "
+                "plane, to the fold's precision) and the load works on it, so both models answer with a "
+                "near-free rigid motion: hold a node off that line")
+    held = user | auto | weak
     free = np.flatnonzero(~held.ravel())
     for name, f in cases.items():
         if not np.any(f.ravel()[free]):
@@ -928,7 +937,70 @@ LOAD_CASES = {
 }
 
 
-def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = 1e-5) -> bool:
+#: Restraint of a rigid motion by the supports (smallest singular value of the held rows of the
+#: orthonormal rigid motions, relative to the largest) below which `cross_check` counts it as free.
+WEAK_SUPPORT_TOL = 1e-3
+
+
+def _weakly_held(x, held, components):
+    """Supports for the rigid motions that ``held`` restrains only to round-off.
+
+    ``barhinge.solvers.rigid.minimal_supports`` removes the motions the
+    supports leave exactly free (rank tolerance 1e-10); a support set whose
+    held nodes lie on one line to the fold's precision (a flat-folded sheet
+    held along its crease line, boatBase at 50 % pulled along y) still holds
+    the rotation about that line only to ~1e-8.  Both stiffness matrices are
+    then singular to round-off: the bar-and-hinge one may factor, the
+    stress-free shell's does not (``SingularSystemError`` at a refinement).
+    The motions whose restraint is below :data:`WEAK_SUPPORT_TOL` get
+    components chosen as ``minimal_supports`` does (largest motion first).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, 3)
+        Node positions.
+    held : ndarray of bool, shape (n, 3)
+        Supported components (after the minimal supports).
+    components : ndarray of int, shape (n,) or None
+        Body label per node.
+
+    Returns
+    -------
+    extra : ndarray of bool, shape (n, 3)
+        Components to hold as well (all False when every rigid motion is held firmly).
+    motions : ndarray, shape (3 n, k)
+        The weakly held rigid motions (orthonormal columns), for the load check.
+    restraint : ndarray, shape (k,)
+        Their relative restraint (singular values over the largest).
+    """
+    from barhinge.solvers.rigid import rigid_modes
+
+    n = x.shape[0]
+    basis = rigid_modes(x, components)
+    rows = np.flatnonzero(np.asarray(held, bool).ravel())
+    extra = np.zeros(3 * n, bool)
+    if rows.size == 0:
+        return extra.reshape(n, 3), np.zeros((3 * n, 0)), np.zeros(0)
+    _, s, vt = np.linalg.svd(basis[rows], full_matrices=True)
+    s_all = np.concatenate([s, np.zeros(basis.shape[1] - s.size)])
+    weak = s_all <= WEAK_SUPPORT_TOL * max(s_all[0], 1e-300)
+    motions = basis @ vt[weak].T
+    null = motions.copy()
+    while null.shape[1] > 0:
+        weight = np.linalg.norm(null, axis=1)
+        weight[rows] = 0.0
+        weight[extra] = 0.0
+        i = int(np.argmax(weight))
+        if weight[i] <= 1e-12:
+            break
+        extra[i] = True
+        row = null[i] / np.linalg.norm(null[i])
+        q, _ = np.linalg.qr(np.column_stack([row, np.eye(null.shape[1])]))
+        null = null @ q[:, 1:null.shape[1]]
+    return extra.reshape(n, 3), motions, s_all[weak] / max(s_all[0], 1e-300)
+
+
+def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = WEAK_SUPPORT_TOL) -> bool:
     """Whether loads ``f`` do work on a rigid motion that ``supports`` leave free.
 
     Parameters
@@ -944,9 +1016,10 @@ def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = 
     rank_tol : float
         Singular value of the supports' restraint of the (orthonormal) rigid
         motions, relative to the largest, below which a motion counts as
-        free: supports that hold a motion only to the fold's precision (a
-        folded cube net's held nodes on one line with the guide to 1e-7)
-        leave the stress-free shell a mechanism.
+        free (default :data:`WEAK_SUPPORT_TOL`): supports that hold a motion
+        only to the fold's precision (a folded cube net's held nodes on one
+        line with the guide to 1e-7; brochurefold's straight held side,
+        4e-4) leave the stress-free shell a mechanism.
     """
     from barhinge.solvers.rigid import rigid_modes
 

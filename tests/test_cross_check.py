@@ -418,3 +418,42 @@ def test_stretch_supports_that_hold_a_rotation_only_to_fold_precision_are_streng
     for R in (case.reaction_bh, case.reaction_shell):
         assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
     assert 0.0 < case.stiffness_ratio < math.inf
+
+
+def test_weakly_held_rigid_motion_gets_a_support():
+    """Held components on one line (x on three nodes of the z axis, y and z on one of them) leave the
+    rotation about that line free; nudging one held node off the line by 1e-6 of the size holds it only
+    to ~1e-6, below WEAK_SUPPORT_TOL: _weakly_held returns that rotation and one component that holds
+    it, and with it the supports hold every rigid motion firmly."""
+    from barhinge.solvers.rigid import rigid_modes
+
+    X = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1e-6, 0.0, 2.0], [1.0, 0.0, 0.0], [0.0, 1.0, 1.0]])
+    held = np.zeros((5, 3), bool)
+    held[[0, 1, 2], 0] = True
+    held[[0, 1, 2], 1] = True
+    held[0, 2] = True
+    extra, motions, restraint = cc._weakly_held(X, held, None)
+    assert motions.shape == (15, 1) and restraint[0] < 1e-5
+    # the weak motion is the rotation about z: nodes 3 and 4 move across, the axis nodes do not
+    m = motions[:, 0].reshape(5, 3)
+    assert np.abs(m[:3]).max() < 1e-5 and np.abs(m[3:, 2]).max() < 1e-5 < np.abs(m[3:, :2]).max()
+    assert extra.sum() == 1 and not (extra & held).any()
+    rows = np.flatnonzero((held | extra).ravel())
+    s = np.linalg.svd(rigid_modes(X)[rows], compute_uv=False)
+    assert s.min() > cc.WEAK_SUPPORT_TOL * s.max()
+
+
+@pytest.mark.parametrize("name, case", [("boatBase.svg", "stretch-y"), ("brochurefold.svg", "stretch-x")])
+def test_supports_that_hold_a_rigid_motion_only_weakly_are_strengthened(name, case):
+    """boatBase at 50 %, stretch-y: the supported nodes lie on one line to ~1e-8 and the pull does no
+    work on the rotation about it; brochurefold, stretch-x: its held side is a straight edge and the pull
+    turns the sheet about it (restraint 4e-4).  Both made the level-2 shell singular
+    (SingularSystemError 'mechanism'); now cross_check holds the weak rotation (boatBase) or the case
+    holds the side's middle node across (brochurefold), and both models balance the load."""
+    mesh, size, scene, result = _folded_paper(name)
+    f, sup = cc.natural_load_case(mesh, result.positions, case, 1e-3 * size)
+    check = cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
+    c = check.cases["s"]
+    for R in (c.reaction_bh, c.reaction_shell):
+        assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
+    assert 0.0 < c.stiffness_ratio < math.inf
