@@ -5,20 +5,26 @@ Miura sheet, a waterbomb tessellation (Origami Simulator's
 ``waterbomb.svg``) and a deployed Kresling cell, each under its natural load
 cases, with `barhinge.PhysicalStiffness` (E, nu, t, L*) and the facet shell
 of `fem_reference.shell` on the same folded triangles refined 2, 4, 8 times
-per edge (1, 2, 4 in the quick run), creases hinged with the bar-and-hinge
+per edge (the waterbomb 4, 8, 16; 1, 2, 4 in the quick run), creases hinged with the bar-and-hinge
 fold-hinge stiffness per length ``D / L*``:
 
 * **Miura sheet** (``barhinge.patterns.miura``, folded to 50 %): in-plane
   stretch along each pattern axis, three-point bending along each.
 * **Waterbomb tessellation** (``waterbomb.svg``, folded to 30 %): in-plane
   compression along x (the sheet's natural mode: the waterbombs close) and
-  three-point bending.  Every edge of its triangles is a crease, so every
-  shell facet is hinged on all sides; there the shell converges slowly
-  (measured on the full levels 2, 4, 8: observed orders 0.05 and 0.37, the
-  compliance still changing by about 7 % and 16 % per refinement),
-  presumably from the vertices where hinged creases meet, and its
-  convergence claims are expected to fail: on that pattern the reference,
-  not the bar-and-hinge model, is the open question.
+  three-point bending.  Every edge of its triangles is a crease, and its
+  triangles are small against the sheet's thickness (median edge 6.4 t,
+  t = 1 % of the sheet): the shell's compliance is pre-asymptotic up to 8
+  subdivisions, so the waterbomb runs on levels 4, 8, 16.  Measured
+  (shell compliance on levels 1, 2, 4, 8, 16, 32; observed order of
+  each consecutive triple): stretch-x 0.05, 1.41, 1.74; bend-x 0.37, 1.42,
+  1.74, the Richardson error of the finest level 6.6 % and 8.8 % on
+  (2, 4, 8), 1.4 % and 1.9 % on (4, 8, 16), 0.3 % and 0.4 % on (8, 16,
+  32).  Not the hinges where creases meet: with the creases welded
+  (hinge stiffness x 1e4) the sequence is the same (orders 1.65 and 1.69
+  on 4, 8, 16); not a vertex singularity: the strain energy of the facets
+  touching a pattern vertex falls about 3-fold per level; a thinner shell
+  (t / 4) stays pre-asymptotic longer, a thicker one (4 t) the same.
 * **Kresling cell** (``barhinge.patterns.kresling``, the deployed tube as a
   stress-free rest state; the seam of the flat pattern stays a cut in both
   models): axial compression and twist about the axis.
@@ -68,7 +74,7 @@ CONFIG = {
         {"name": "miura", "kind": "miura", "cells": 4, "alpha_deg": 60.0, "percent": 0.5, "crease_scale": 1.0,
          "cases": [["stretch-x", 1e-3], ["stretch-y", 1e-3], ["bend-x", 1e-4], ["bend-y", 1e-4]]},
         {"name": "waterbomb", "kind": "svg", "file": "Tessellations/waterbomb.svg", "percent": 0.3,
-         "crease_scale": 0.1, "thickness": 0.01,
+         "crease_scale": 0.1, "thickness": 0.01, "levels": [4, 8, 16],
          "cases": [["stretch-x", -1e-3], ["bend-x", 1e-4]]},
         {"name": "kresling", "kind": "kresling", "n": 6, "layers": 2, "crease_scale": 1.0,
          "cases": [["compress-z", 1e-3], ["twist-z", 1e-3]]},
@@ -83,7 +89,7 @@ QUICK_CONFIG = {
     "levels": [1, 2, 4],
     "patterns": [
         {**CONFIG["patterns"][0], "cells": 3},
-        CONFIG["patterns"][1],
+        {**CONFIG["patterns"][1], "levels": [1, 2, 4]},
         {**CONFIG["patterns"][2], "layers": 1},
     ],
     "strip": {**CONFIG["strip"], "cells": [8, 2]},
@@ -207,7 +213,7 @@ def timing_point(point: dict) -> dict:
 
 def points(config: dict) -> list[dict]:
     """One point per pattern (the main sweep)."""
-    return [{"pattern": spec, "material": config["material"], "levels": config["levels"]}
+    return [{"pattern": spec, "material": config["material"], "levels": spec.get("levels", config["levels"])}
             for spec in config["patterns"]]
 
 

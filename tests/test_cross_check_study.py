@@ -33,3 +33,32 @@ def test_quick_run_reports_gaps_as_limitations(tmp_path):
             assert claims[f"{key}_shell_converged"]["verdict"] == "not checked"
     assert claims["time_few_thousand_facets"]["verdict"] == "not checked"
     assert (tmp_path / "cross_check" / "report.md").is_file()
+
+
+@pytest.mark.slow
+def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_beyond():
+    """The study's waterbomb (30 %, t = 1 % of the sheet, every triangle edge a hinged crease): the
+    shell's compliance on 2, 4, 8, 16 subdivisions.  On (2, 4, 8) the differences barely shrink
+    (observed order below 0.5: the old levels' 6.6 % and 8.8 % errors), on (4, 8, 16) the order is
+    that of a converging Morley/CST shell (measured 1.41 and 1.42; 1.74 on 8, 16, 32) and the
+    Richardson error of the finest level is within the study's 5 %."""
+    import math
+
+    from studies.cross_check_study import CONFIG, MATERIAL, _scene
+    from studies.crosscheck import cross_check, natural_load_case, richardson
+
+    spec = CONFIG["patterns"][1]
+    assert spec["name"] == "waterbomb" and spec["levels"] == [4, 8, 16]
+    scene, result, X, size = _scene(spec, MATERIAL)
+    assert result.converged
+    for case, force in spec["cases"]:
+        f, sup = natural_load_case(scene.mesh, X, case, force * size)
+        c = cross_check(result, {case: f}, scene=scene, supports=sup, levels=(2, 4, 8, 16)).cases[case]
+        cs = c.compliance_shell
+        p_old, _, err_old = richardson([1 / 2, 1 / 4, 1 / 8], cs[:3])
+        p_new, _, err_new = richardson([1 / 4, 1 / 8, 1 / 16], cs[1:])
+        assert math.isnan(p_old) or p_old < 0.5
+        assert err_old > CONFIG["tolerances"]["shell_converged"]
+        assert 1.2 < p_new < 2.2
+        assert err_new < CONFIG["tolerances"]["shell_converged"]
+        assert (p_new, err_new) == (c.observed_order, c.shell_error)
