@@ -25,7 +25,9 @@ What is compared
   are free hinges (``k = 0``) in the shell.
 * **Supports.**  The scene's supported components, plus the minimal
   statically determinate supports `barhinge` adds when those leave rigid
-  motions (then the loads must be balanced).  On the refined mesh a node
+  motions (then the loads must be balanced), and components for any rigid
+  motion the supports hold only weakly (:data:`WEAK_SUPPORT_TOL`; held
+  nodes on one line to the fold's precision).  On the refined mesh a node
   is held in a component when every corner of the coarse edge or triangle
   it lies on is held in it: a supported boundary line stays a line.
   Translations only: a bar-and-hinge node has no rotation.
