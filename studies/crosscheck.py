@@ -617,14 +617,19 @@ def _crease_jumps(shell, rotations, fine_crease, s):
 
 
 def _solve_shell(shell, loads, fixed, what):
-    """Solve the shell for several load cases with one factorisation.
+    """Solve the shell for several load cases with one sparse Cholesky factorisation.
 
     The same condensed solve as ``FacetShell.solve`` (held translations at
-    zero), but the unknowns are first put in reverse Cuthill-McKee order:
-    the minimum-degree ordering SuperLU applies next depends on the
-    initial numbering through its tie-breaking, and on the shell's
-    numbering (hinge rotations appended last) it factored a 60,000-unknown
-    folded Miura sheet 25 times slower (33 s against 1.3 s of CPU time).
+    zero), but factored by CHOLMOD's supernodal Cholesky (Chen, Davis, Hager &
+    Rajamanickam 2008, ACM TOMS 35(3), 22; nested-dissection ordering, as in
+    `barhinge.solvers.factorization`) instead of SuperLU: on the level-4 shell
+    of Improvisation-62.svg at 50 % (176,752 unknowns, 4.3 M nonzeros) it
+    factored and solved in 3.6 s against 19-25 s for SuperLU in symmetric
+    mode after a reverse Cuthill-McKee numbering (same answer to 1e-10;
+    two interleaved rounds in one process, load 4.8), which was 63 % of a
+    32 s cross_check of that pattern.  The condensed stiffness of a shell
+    that the supports hold is positive definite; a non-positive pivot means
+    a mechanism.
 
     Parameters
     ----------
@@ -643,38 +648,42 @@ def _solve_shell(shell, loads, fixed, what):
     Raises
     ------
     fem_reference.errors.SingularSystemError
-        The supports leave a mechanism (residual check, as ``FacetShell.solve``).
+        The supports leave a mechanism (a non-positive pivot, or the residual
+        check of ``FacetShell.solve``).
     """
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
+    from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
 
     from fem_reference.errors import SingularSystemError
-    from fem_reference.solve import RESIDUAL_TOL, factor_symmetric
+    from fem_reference.solve import RESIDUAL_TOL
 
     n = shell.n_nodes
     K = shell.stiffness().tocsr()
     free = np.ones(shell.n_dofs, dtype=bool)
     free[: 3 * n] = ~np.asarray(fixed, dtype=bool).ravel()
     I = np.flatnonzero(free)
-    Kff = K[I][:, I]
-    p = reverse_cuthill_mckee(Kff, symmetric_mode=True)
-    Kp = Kff[p][:, p].tocsc()
-    lu = factor_symmetric(Kp, what=what)
+    Kff = K[I][:, I].tocsc()
+    hint = ("the shell is a mechanism under these supports (e.g. a free hinge with one side unsupported, or a "
+            "piece held only at a point): add supports")
+    try:
+        factor = cholesky(Kff, mode="supernodal", ordering_method="nesdis")
+    except CholmodNotPositiveDefiniteError as exc:
+        raise SingularSystemError(f"{what}: the condensed stiffness is not positive definite ({exc}); "
+                                  f"{hint}") from None
     F = np.zeros((shell.n_dofs, len(loads)))
     for c, f in enumerate(loads.values()):
         F[: 3 * n, c] = np.asarray(f, dtype=float).ravel()
-    rhs = F[I][p]
-    up = lu.solve(rhs)
-    up += lu.solve(rhs - Kp @ up)  # one step of iterative refinement
-    res = np.linalg.norm(rhs - Kp @ up, axis=0)
+    rhs = F[I]
+    ui = factor(rhs)
+    ui += factor(rhs - Kff @ ui)  # one step of iterative refinement
+    res = np.linalg.norm(rhs - Kff @ ui, axis=0)
     scale = np.maximum(np.linalg.norm(rhs, axis=0), 1e-300)
-    if not np.all(np.isfinite(up)) or np.any(res > RESIDUAL_TOL * scale):
+    if not np.all(np.isfinite(ui)) or np.any(res > RESIDUAL_TOL * scale):
         raise SingularSystemError(
-            f"{what}: the solve left a relative residual {float(np.max(res / scale)):.1e}; the shell is a "
-            "mechanism under these supports (e.g. a free hinge with one side unsupported): add supports")
+            f"{what}: the solve left a relative residual {float(np.max(res / scale)):.1e}; {hint}")
     out = {}
     for c, name in enumerate(loads):
         u = np.zeros(shell.n_dofs)
-        u[I[p]] = up[:, c]
+        u[I] = ui[:, c]
         out[name] = shell.result(u, F[:, c])
     return out
 

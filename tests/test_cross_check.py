@@ -117,7 +117,10 @@ def test_richardson_recovers_a_synthetic_sequence():
     assert order == pytest.approx(0.25) and ext == c[2] and err == pytest.approx((c[1] - c[2]) / c[2])
 
 
-def test_reordered_shell_solve_equals_facetshell_solve():
+def test_cholesky_shell_solve_equals_facetshell_solve():
+    """_solve_shell (CHOLMOD) against FacetShell.solve (SuperLU) on a folded Miura sheet with soft
+    hinges (k = 0.02: hinge rotations 1e4 times the translations' scale, so the two factorisations
+    agree to ~1e-9 relative, not to machine precision; measured 1.2e-9)."""
     from fem_reference.shell import FacetShell, ShellMaterial
 
     X = bh.patterns.miura_folded(2, 2, 1.0, 1.0, np.radians(60), np.radians(50))
@@ -131,8 +134,13 @@ def test_reordered_shell_solve_equals_facetshell_solve():
     f[-1] = [1e-3, 2e-3, -3e-3]
     ours = cc._solve_shell(shell, {"a": f}, fixed, "test")["a"]
     ref = shell.solve(f, fixed)
-    np.testing.assert_allclose(ours.displacements, ref.displacements, rtol=1e-9, atol=1e-14)
-    np.testing.assert_allclose(ours.rotations, ref.rotations, rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(ours.displacements, ref.displacements, rtol=1e-8, atol=1e-14)
+    np.testing.assert_allclose(ours.rotations, ref.rotations, rtol=1e-8, atol=1e-14)
+    # and it solves the system: the free unknowns' residual is round-off
+    u = shell.dof_vector(ours.displacements, ours.rotations)
+    r = shell.stiffness() @ u - shell.dof_vector(f)
+    free = np.concatenate([~fixed.ravel(), np.ones(shell.n_rot, bool)])
+    assert np.linalg.norm(r[free]) < 1e-8 * np.linalg.norm(f)  # measured 4e-10
     np.testing.assert_allclose(ours.reactions, ref.reactions, atol=1e-9 * np.abs(ref.reactions).max())
 
 
