@@ -636,21 +636,20 @@ class FacetShell:
         idx = dofs.astype(np.int32) if self.n_dofs < 2**31 else dofs
         rows = np.repeat(idx, 12, axis=1).ravel()
         cols = np.tile(idx, (1, 12)).ravel()
-        K = sp.coo_matrix((Ke.ravel(), (rows, cols)), shape=(self.n_dofs, self.n_dofs))
+        shape = (self.n_dofs, self.n_dofs)
         he, second, kl = self._hinge
         if he.size:
-            r0 = 3 * self.n_nodes + he
-            r1 = 3 * self.n_nodes + second
-            Kh = sp.coo_matrix(
-                (np.concatenate([kl, kl, -kl, -kl]),
-                 (np.concatenate([r0, r1, r0, r1]), np.concatenate([r0, r1, r1, r0]))),
-                shape=K.shape,
-            )
-            self._Kh = Kh.tocsr()
-            K = K + Kh
+            r0 = (3 * self.n_nodes + he).astype(idx.dtype)
+            r1 = (3 * self.n_nodes + second).astype(idx.dtype)
+            hv = np.concatenate([kl, kl, -kl, -kl])
+            hr, hc = np.concatenate([r0, r1, r0, r1]), np.concatenate([r0, r1, r1, r0])
+            self._Kh = sp.csr_matrix((hv, (hr, hc)), shape=shape)
+            # one COO -> CSR conversion (duplicates summed) instead of adding two sparse matrices
+            vals, rows, cols = np.concatenate([Ke.ravel(), hv]), np.concatenate([rows, hr]), np.concatenate([cols, hc])
         else:
             self._Kh = None
-        self._K = sp.csr_matrix(K)
+            vals = Ke.ravel()
+        self._K = sp.csr_matrix((vals, (rows, cols)), shape=shape)
 
     # ------------------------------------------------------------- public API
     def stiffness(self) -> sp.csr_matrix:
