@@ -9,7 +9,8 @@ certifies, `studies.cross_check` runs each natural load case
 (`studies.crosscheck.natural_load_case`: stretch-x, stretch-y, bend-x,
 bend-y) at its default refinement levels.  Each pattern runs in a child
 process killed after ``--timeout`` seconds; patterns over ``--max-facets``
-triangles are skipped (listed as such).
+triangles (default 20,000: every shared pattern, the largest being
+BoxPleatTessellation.fold with 11,250) are skipped (listed as such).
 
 Prints one row per pattern and case: facets, fold status and time, the
 case's outcome (ok with its stiffness ratio k_bh / k_shell and check time;
@@ -19,7 +20,7 @@ few thousand facets).  Timings are wall clock on whatever else the machine
 runs; the load average is printed.
 
 Run:  .venv/bin/python benchmarks/cross_check_corpus.py [--match SUBSTRING] [--timeout 120]
-      [--max-facets 3000] [--percent 0.5]
+      [--max-facets 20000] [--percent 0.5]
 """
 
 from __future__ import annotations
@@ -106,8 +107,8 @@ def main(argv=None):
     ap.add_argument("--match", default="", help="only patterns whose path contains this")
     ap.add_argument("--percent", type=float, default=0.5)
     ap.add_argument("--time-limit", type=float, default=60.0, help="bh.fold's time_limit, s")
-    ap.add_argument("--timeout", type=float, default=180.0, help="per-pattern child timeout, s")
-    ap.add_argument("--max-facets", type=int, default=3000)
+    ap.add_argument("--timeout", type=float, default=360.0, help="per-pattern child timeout, s")
+    ap.add_argument("--max-facets", type=int, default=20000)
     ap.add_argument("--child", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
