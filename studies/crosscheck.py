@@ -402,6 +402,14 @@ class CrossCheck:
         line = (f"the bar-and-hinge response is within {100 * self.gap:.3g} % of the continuum "
                 f"(worst: {worst.name!r}, {side}, k_bh/k_shell = {worst.stiffness_ratio:.4g}); "
                 f"the continuum itself is converged to {100 * self.shell_error:.2g} %")
+        slow = [c for c in self.cases.values() if len(self.levels) >= 3
+                and not (c.observed_order >= MIN_ORDER)]
+        if slow:
+            c = slow[0]
+            line += (f"; but on levels {tuple(self.levels)} the shell is not in its asymptotic range "
+                     f"({c.name!r}: observed order {c.observed_order:.2g}), so that figure understates its "
+                     "error: pass finer levels (e.g. "
+                     f"{tuple(2 * s for s in self.levels)})")
         if self.load_sensitivity > max(self.shell_error, 0.05):
             line += (f"; but how the nodal loads are spread changes the continuum's compliance by "
                      f"{100 * self.load_sensitivity:.3g} %, so the gap measures the load model as much as the sheet")

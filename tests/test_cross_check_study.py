@@ -62,3 +62,19 @@ def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_b
         assert 1.2 < p_new < 2.2
         assert err_new < CONFIG["tolerances"]["shell_converged"]
         assert (p_new, err_new) == (c.observed_order, c.shell_error)
+
+
+def test_verdict_says_when_the_shell_is_not_in_its_asymptotic_range():
+    """The waterbomb on levels 1, 2, 4: the shell's compliance falls from 1 to 2 subdivisions and rises
+    from 2 to 4 (no observed order), so the verdict must not pass its last difference off as the error."""
+    from studies.cross_check_study import CONFIG, MATERIAL, _scene
+    from studies.crosscheck import cross_check, natural_load_case
+
+    spec = CONFIG["patterns"][1]
+    scene, result, X, size = _scene(spec, MATERIAL)
+    case, force = spec["cases"][0]
+    f, sup = natural_load_case(scene.mesh, X, case, force * size)
+    check = cross_check(result, {case: f}, scene=scene, supports=sup, levels=(1, 2, 4))
+    c = check.cases[case].compliance_shell
+    assert (c[0] - c[1]) * (c[1] - c[2]) < 0
+    assert "not in its asymptotic range" in check.verdict and "(2, 4, 8)" in check.verdict
