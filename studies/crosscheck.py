@@ -962,14 +962,15 @@ WEAK_SUPPORT_TOL = 1e-3
 
 
 def _weakly_held(x, held, components):
-    """Supports for the rigid motions that ``held`` restrains only to round-off.
+    """Supports for the rigid motions that ``held`` restrains only weakly.
 
     ``barhinge.solvers.rigid.minimal_supports`` removes the motions the
     supports leave exactly free (rank tolerance 1e-10); a support set whose
     held nodes lie on one line to the fold's precision (a flat-folded sheet
     held along its crease line, boatBase at 50 % pulled along y) still holds
-    the rotation about that line only to ~1e-8.  Both stiffness matrices are
-    then singular to round-off: the bar-and-hinge one may factor, the
+    the rotation about that line only to ~1e-8 (brochurefold's straight held
+    side and its guide, stretch-x: 4e-4).  Both stiffness matrices are nearly
+    singular: the bar-and-hinge one may factor, the
     stress-free shell's does not (``SingularSystemError`` at a refinement).
     The motions whose restraint is below :data:`WEAK_SUPPORT_TOL` get
     components chosen as ``minimal_supports`` does (largest motion first).

@@ -465,3 +465,16 @@ def test_supports_that_hold_a_rigid_motion_only_weakly_are_strengthened(name, ca
     for R in (c.reaction_bh, c.reaction_shell):
         assert np.abs((R + f).sum(axis=0)).max() < 1e-6 * np.abs(f).sum()
     assert 0.0 < c.stiffness_ratio < math.inf
+
+
+def test_a_load_that_works_on_a_weakly_held_rigid_motion_is_refused(monkeypatch):
+    """brochurefold at 50 %, stretch-x with the supports natural_load_case built when it counted only
+    motions held to < 1e-5 as free (the straight held side in x and a guide): they hold the rotation
+    about the held side only to 4e-4 and the pull works on it.  cross_check refuses the case with a
+    SceneError naming the weak rigid motion (before: SingularSystemError 'mechanism' at level 2)."""
+    mesh, size, scene, result = _folded_paper("brochurefold.svg")
+    monkeypatch.setattr(cc._works_on_free_motion, "__defaults__", (1e-8, 1e-5))
+    f, sup = cc.natural_load_case(mesh, result.positions, "stretch-x", 1e-3 * size)
+    assert len({i for i, _ in sup}) == 4  # three held in x, the guide in y and z
+    with pytest.raises(bh.SceneError, match=r"hold a rigid motion only to 4\.\de-04"):
+        cc.cross_check(result, {"s": f}, scene=scene, supports=sup, levels=(1, 2))
