@@ -25,7 +25,9 @@ What is compared
   are free hinges (``k = 0``) in the shell.
 * **Supports.**  The scene's supported components, plus the minimal
   statically determinate supports `barhinge` adds when those leave rigid
-  motions (then the loads must be balanced).  On the refined mesh a node
+  motions (then the loads must be balanced), and components for any rigid
+  motion the supports hold only weakly (:data:`WEAK_SUPPORT_TOL`; held
+  nodes on one line to the fold's precision).  On the refined mesh a node
   is held in a component when every corner of the coarse edge or triangle
   it lies on is held in it: a supported boundary line stays a line.
   Translations only: a bar-and-hinge node has no rotation.
@@ -400,6 +402,14 @@ class CrossCheck:
         line = (f"the bar-and-hinge response is within {100 * self.gap:.3g} % of the continuum "
                 f"(worst: {worst.name!r}, {side}, k_bh/k_shell = {worst.stiffness_ratio:.4g}); "
                 f"the continuum itself is converged to {100 * self.shell_error:.2g} %")
+        slow = [c for c in self.cases.values() if len(self.levels) >= 3
+                and not (c.observed_order >= MIN_ORDER)]
+        if slow:
+            c = slow[0]
+            line += (f"; but on levels {tuple(self.levels)} the shell is not in its asymptotic range "
+                     f"({c.name!r}: observed order {c.observed_order:.2g}), so that figure understates its "
+                     "error: pass finer levels (e.g. "
+                     f"{tuple(2 * s for s in self.levels)})")
         if self.load_sensitivity > max(self.shell_error, 0.05):
             line += (f"; but how the nodal loads are spread changes the continuum's compliance by "
                      f"{100 * self.load_sensitivity:.3g} %, so the gap measures the load model as much as the sheet")
@@ -615,14 +625,19 @@ def _crease_jumps(shell, rotations, fine_crease, s):
 
 
 def _solve_shell(shell, loads, fixed, what):
-    """Solve the shell for several load cases with one factorisation.
+    """Solve the shell for several load cases with one sparse Cholesky factorisation.
 
     The same condensed solve as ``FacetShell.solve`` (held translations at
-    zero), but the unknowns are first put in reverse Cuthill-McKee order:
-    the minimum-degree ordering SuperLU applies next depends on the
-    initial numbering through its tie-breaking, and on the shell's
-    numbering (hinge rotations appended last) it factored a 60,000-unknown
-    folded Miura sheet 25 times slower (33 s against 1.3 s of CPU time).
+    zero), but factored by CHOLMOD's supernodal Cholesky (Chen, Davis, Hager &
+    Rajamanickam 2008, ACM TOMS 35(3), 22; nested-dissection ordering, as in
+    `barhinge.solvers.factorization`) instead of SuperLU: on the level-4 shell
+    of Improvisation-62.svg at 50 % (176,752 unknowns, 4.3 M nonzeros) it
+    factored and solved in 3.6 s against 19-25 s for SuperLU in symmetric
+    mode after a reverse Cuthill-McKee numbering (same answer to 1e-10;
+    two interleaved rounds in one process, load 4.8), which was 63 % of a
+    32 s cross_check of that pattern.  The condensed stiffness of a shell
+    that the supports hold is positive definite; a non-positive pivot means
+    a mechanism.
 
     Parameters
     ----------
@@ -641,38 +656,42 @@ def _solve_shell(shell, loads, fixed, what):
     Raises
     ------
     fem_reference.errors.SingularSystemError
-        The supports leave a mechanism (residual check, as ``FacetShell.solve``).
+        The supports leave a mechanism (a non-positive pivot, or the residual
+        check of ``FacetShell.solve``).
     """
-    from scipy.sparse.csgraph import reverse_cuthill_mckee
+    from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
 
     from fem_reference.errors import SingularSystemError
-    from fem_reference.solve import RESIDUAL_TOL, factor_symmetric
+    from fem_reference.solve import RESIDUAL_TOL
 
     n = shell.n_nodes
     K = shell.stiffness().tocsr()
     free = np.ones(shell.n_dofs, dtype=bool)
     free[: 3 * n] = ~np.asarray(fixed, dtype=bool).ravel()
     I = np.flatnonzero(free)
-    Kff = K[I][:, I]
-    p = reverse_cuthill_mckee(Kff, symmetric_mode=True)
-    Kp = Kff[p][:, p].tocsc()
-    lu = factor_symmetric(Kp, what=what)
+    Kff = K[I][:, I].tocsc()
+    hint = ("the shell is a mechanism under these supports (e.g. a free hinge with one side unsupported, or a "
+            "piece held only at a point): add supports")
+    try:
+        factor = cholesky(Kff, mode="supernodal", ordering_method="nesdis")
+    except CholmodNotPositiveDefiniteError as exc:
+        raise SingularSystemError(f"{what}: the condensed stiffness is not positive definite ({exc}); "
+                                  f"{hint}") from None
     F = np.zeros((shell.n_dofs, len(loads)))
     for c, f in enumerate(loads.values()):
         F[: 3 * n, c] = np.asarray(f, dtype=float).ravel()
-    rhs = F[I][p]
-    up = lu.solve(rhs)
-    up += lu.solve(rhs - Kp @ up)  # one step of iterative refinement
-    res = np.linalg.norm(rhs - Kp @ up, axis=0)
+    rhs = F[I]
+    ui = factor(rhs)
+    ui += factor(rhs - Kff @ ui)  # one step of iterative refinement
+    res = np.linalg.norm(rhs - Kff @ ui, axis=0)
     scale = np.maximum(np.linalg.norm(rhs, axis=0), 1e-300)
-    if not np.all(np.isfinite(up)) or np.any(res > RESIDUAL_TOL * scale):
+    if not np.all(np.isfinite(ui)) or np.any(res > RESIDUAL_TOL * scale):
         raise SingularSystemError(
-            f"{what}: the solve left a relative residual {float(np.max(res / scale)):.1e}; the shell is a "
-            "mechanism under these supports (e.g. a free hinge with one side unsupported): add supports")
+            f"{what}: the solve left a relative residual {float(np.max(res / scale)):.1e}; {hint}")
     out = {}
     for c, name in enumerate(loads):
         u = np.zeros(shell.n_dofs)
-        u[I[p]] = up[:, c]
+        u[I] = ui[:, c]
         out[name] = shell.result(u, F[:, c])
     return out
 
@@ -770,7 +789,16 @@ def cross_check(state, loads=None, *, scene=None, supports=None, levels=(1, 2, 4
     user = np.asarray(model.fixed_dofs, bool).reshape(n, 3)
     comps = components_of(n, model.bars) if len(model.bars) else None
     auto = minimal_supports(x, user, comps)
-    held = user | auto
+    weak, weak_motions, restraint = _weakly_held(x, user | auto, comps)
+    for name, f in cases.items():
+        work = weak_motions.T @ f.ravel()
+        if np.linalg.norm(work) > 1e-8 * np.linalg.norm(f) * max(np.sqrt(n), 1.0):
+            raise SceneError(
+                f"cross_check: load case {name!r}: the supports hold a rigid motion only to "
+                f"{float(restraint.max()):.1e} of the others (the held nodes lie on one line, or in one "
+                "plane, to the fold's precision) and the load works on it, so both models answer with a "
+                "near-free rigid motion: hold a node off that line")
+    held = user | auto | weak
     free = np.flatnonzero(~held.ravel())
     for name, f in cases.items():
         if not np.any(f.ravel()[free]):
@@ -928,7 +956,71 @@ LOAD_CASES = {
 }
 
 
-def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = 1e-5) -> bool:
+#: Restraint of a rigid motion by the supports (smallest singular value of the held rows of the
+#: orthonormal rigid motions, relative to the largest) below which `cross_check` counts it as free.
+WEAK_SUPPORT_TOL = 1e-3
+
+
+def _weakly_held(x, held, components):
+    """Supports for the rigid motions that ``held`` restrains only weakly.
+
+    ``barhinge.solvers.rigid.minimal_supports`` removes the motions the
+    supports leave exactly free (rank tolerance 1e-10); a support set whose
+    held nodes lie on one line to the fold's precision (a flat-folded sheet
+    held along its crease line, boatBase at 50 % pulled along y) still holds
+    the rotation about that line only to ~1e-8 (brochurefold's straight held
+    side and its guide, stretch-x: 4e-4).  Both stiffness matrices are nearly
+    singular: the bar-and-hinge one may factor, the
+    stress-free shell's does not (``SingularSystemError`` at a refinement).
+    The motions whose restraint is below :data:`WEAK_SUPPORT_TOL` get
+    components chosen as ``minimal_supports`` does (largest motion first).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, 3)
+        Node positions.
+    held : ndarray of bool, shape (n, 3)
+        Supported components (after the minimal supports).
+    components : ndarray of int, shape (n,) or None
+        Body label per node.
+
+    Returns
+    -------
+    extra : ndarray of bool, shape (n, 3)
+        Components to hold as well (all False when every rigid motion is held firmly).
+    motions : ndarray, shape (3 n, k)
+        The weakly held rigid motions (orthonormal columns), for the load check.
+    restraint : ndarray, shape (k,)
+        Their relative restraint (singular values over the largest).
+    """
+    from barhinge.solvers.rigid import rigid_modes
+
+    n = x.shape[0]
+    basis = rigid_modes(x, components)
+    rows = np.flatnonzero(np.asarray(held, bool).ravel())
+    extra = np.zeros(3 * n, bool)
+    if rows.size == 0:
+        return extra.reshape(n, 3), np.zeros((3 * n, 0)), np.zeros(0)
+    _, s, vt = np.linalg.svd(basis[rows], full_matrices=True)
+    s_all = np.concatenate([s, np.zeros(basis.shape[1] - s.size)])
+    weak = s_all <= WEAK_SUPPORT_TOL * max(s_all[0], 1e-300)
+    motions = basis @ vt[weak].T
+    null = motions.copy()
+    while null.shape[1] > 0:
+        weight = np.linalg.norm(null, axis=1)
+        weight[rows] = 0.0
+        weight[extra] = 0.0
+        i = int(np.argmax(weight))
+        if weight[i] <= 1e-12:
+            break
+        extra[i] = True
+        row = null[i] / np.linalg.norm(null[i])
+        q, _ = np.linalg.qr(np.column_stack([row, np.eye(null.shape[1])]))
+        null = null @ q[:, 1:null.shape[1]]
+    return extra.reshape(n, 3), motions, s_all[weak] / max(s_all[0], 1e-300)
+
+
+def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = WEAK_SUPPORT_TOL) -> bool:
     """Whether loads ``f`` do work on a rigid motion that ``supports`` leave free.
 
     Parameters
@@ -944,9 +1036,10 @@ def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = 
     rank_tol : float
         Singular value of the supports' restraint of the (orthonormal) rigid
         motions, relative to the largest, below which a motion counts as
-        free: supports that hold a motion only to the fold's precision (a
-        folded cube net's held nodes on one line with the guide to 1e-7)
-        leave the stress-free shell a mechanism.
+        free (default :data:`WEAK_SUPPORT_TOL`): supports that hold a motion
+        only to the fold's precision (a folded cube net's held nodes on one
+        line with the guide to 1e-7; brochurefold's straight held side,
+        4e-4) leave the stress-free shell a mechanism.
     """
     from barhinge.solvers.rigid import rigid_modes
 
