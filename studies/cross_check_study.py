@@ -66,6 +66,9 @@ TITLE = "Cross-check on real patterns: bar-and-hinge against the facet shell, Mi
 
 MATERIAL = {"E": 1.0e3, "nu": 0.3, "t": 0.01}
 
+#: Why its points run one at a time whatever --jobs asks (studies package doc).
+TIMED = "its time claim is the wall time of one cross-check of a few thousand facets"
+
 CONFIG = {
     "material": MATERIAL,
     "levels": [2, 4, 8],
