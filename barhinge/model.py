@@ -361,7 +361,7 @@ class Model:
         rel = self.scene.contact_stiffness
         rel = _contact.STIFFNESS if rel is None else float(rel)
         delta = float(self.scene.thickness) * self.scale
-        return _contact.ContactTerm(tri, delta, rel * k_bar, _contact.SKIN * delta)
+        return _contact.ContactTerm(tri, delta, rel * k_bar, _contact.SKIN * delta, self.x0)
 
     def _law_bars(self, x, eout, grad, coo):
         """`barhinge.laws.model_bars` on this model's bars; returns their energy."""

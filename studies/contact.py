@@ -6,22 +6,24 @@ with ``barhinge.triangulate`` and folded from the flat sheet to 100 % on the
 default path (``barhinge.fold(scene)``, `barhinge.solvers.auto`) twice:
 without contact, and with the ``contact`` term (`barhinge.contact`: a
 node-to-triangle penalty keeping every node ``thickness`` from every triangle
-it does not belong to; Zhu & Filipov 2019, Proc. R. Soc. A 475, 20190366, for
-penalty contact in origami) at a thickness of ``thickness_rel`` times the
+it does not belong to, and an edge-to-edge penalty keeping crossing edges
+that far apart; Zhu & Filipov 2019, Proc. R. Soc. A 475, 20190366, for
+penalty contact in origami; Li et al. 2020, ACM Trans. Graph. 39(4), for the
+mollified edge-edge term) at a thickness of ``thickness_rel`` times the
 sheet's size and the default penalty stiffness.  With contact the default
-path passes over an attempt whose equilibrium self-intersects: the penalty
-and Newton's crossing guard act on nodes against triangles, so an edge can
-pass through an edge (Newton converged that way on the square and bird
-bases) and the relaxation can carry layers through each other (the open
-sink base).  ``time_limit`` bounds each fold.  Every result carries
+path passes over an attempt whose equilibrium self-intersects (with the
+node-to-triangle penalty alone Newton converged that way on the square, bird
+and open sink bases: an edge passed through an edge).  ``time_limit`` bounds
+each fold.  Every result carries
 ``Result.self_intersections`` (pairs of non-adjacent triangles that cross,
 `barhinge.contact.detect`), and its certificate refuses a self-intersecting
 state.
 
 Reported per pattern and run: the certificate's status, the attempt of the
 default path that converged, the number of intersecting triangle pairs and the
-deepest penetration, and with contact the smallest node-to-triangle gap over the thickness (1 is exactly ``thickness``
-apart; the penalty's accuracy is F / k below it).
+deepest penetration, and with contact the smallest gap over the thickness,
+node to triangle or edge to edge where the edge term acts (1 is exactly
+``thickness`` apart; the penalty's accuracy is F / k below it).
 
 Claims: ``bases_certified_with_contact`` (robustness): every base folds with
 contact to a certified equilibrium without self-intersection;
@@ -106,7 +108,8 @@ def compute_point(point: dict) -> dict:
         model = bh.Model(scene)
         x = model.from_pattern_units(res.positions)
         model.contact.build(x)
-        d = model.contact.distances(x)
+        d = np.concatenate([model.contact.distances(x), model.contact.edge_distances(x)])
+        d = d[np.isfinite(d)]
         row["min_gap_rel"] = float(d.min() / model.scale / t) if d.size else None
     return row
 

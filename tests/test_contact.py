@@ -6,7 +6,7 @@ import pytest
 import scipy.optimize
 
 import barhinge as bh
-from barhinge.contact import detect, penalty
+from barhinge.contact import crossing, detect, edges, penalty
 from barhinge.errors import SceneError
 from barhinge.scene import TERMS
 
@@ -264,6 +264,9 @@ def test_without_contact_no_contact_code_runs_and_results_are_bit_identical(monk
         mp.setattr(dynamics, "advance", refuse)
         for name in ("energy", "gradient", "hessian_values", "forces_with"):
             mp.setattr(penalty, name, refuse)
+        for name in ("energy", "gradient", "hessian_values", "subtract_gradient"):
+            mp.setattr(edges, name, refuse)
+        mp.setattr(crossing, "first_edge_crossing", refuse)
         assert outputs() == reference
 
 
@@ -307,11 +310,14 @@ def test_result_valid_fold_follows_the_intersections():
     assert r.status == "converged" and not r.valid_fold
 
 
-def test_default_path_with_contact_passes_over_an_attempt_that_converged_through_itself():
-    # squareBase at 100 % with contact: Newton's first attempt converges (relative residual
-    # below 1e-8) to a state where one pair of non-adjacent triangles crosses, since an edge
-    # can pass through an edge while every node stays a thickness from every triangle; the
-    # default path must record that attempt as failed and not return it as its winner
+def test_default_path_with_contact_passes_over_an_attempt_that_converged_through_itself(
+        monkeypatch):
+    # squareBase at 100 % with the node-to-triangle term alone (the edge term and the edge
+    # guard patched out): Newton's first attempt converges (relative residual below 1e-8) to a
+    # state where one pair of non-adjacent triangles crosses, since an edge passes through an
+    # edge while every node stays a thickness from every triangle; the default path must record
+    # that attempt as failed and not return it as its winner.  With the edge term the same
+    # Newton run certifies without intersection.
     import warnings
 
     from studies.data import data_dir
@@ -322,9 +328,174 @@ def test_default_path_with_contact_passes_over_an_attempt_that_converged_through
         mesh = bh.triangulate(bh.load(path))
     t = 0.005 * float(np.ptp(mesh.vertices_3d, axis=0).max())
     scene = bh.Scene(mesh, percent=1.0, terms=CONTACT, thickness=t)
-    newton = bh.fold(scene, solver="newton")
-    assert newton.status == "converged" and newton.self_intersections.count > 0
-    res = bh.fold(scene, attempts=["newton"])
+    whole = bh.fold(scene, solver="newton")
+    assert whole.status == "converged" and whole.self_intersections.count == 0
+    with monkeypatch.context() as mp:
+        mp.setattr(edges, "energy", lambda *a: 0.0)
+        mp.setattr(edges, "gradient", lambda *a: 0.0)
+        mp.setattr(edges, "hessian_values", lambda x, p, prm, k, d, vals: vals.fill(0.0))
+        mp.setattr(crossing, "first_edge_crossing", lambda *a: (-1, -1))
+        newton = bh.fold(scene, solver="newton")
+        assert newton.status == "converged" and newton.self_intersections.count > 0
+        res = bh.fold(scene, attempts=["newton"])
     first = res.info["attempts"][0]
     assert first["outcome"].startswith("not converged") and "intersecting" in first["outcome"]
     assert res.info["winner"] is None
+
+
+def _edge_fd(x, prm, k, delta):
+    """Analytic gradient and Hessian of one edge pair (nodes 0..3) and their central differences,
+    Richardson-extrapolated over steps h and h / 2 (error O(h^4)) with a small h: near parallel
+    edges inside an end fade, the weight changes over lengths of sigma sin(angle), and a plain
+    central difference of step 1e-5 was off by half the gradient."""
+    pairs = np.array([[0, 1, 2, 3]])
+    g = np.zeros((4, 3))
+    edges.gradient(x, pairs, prm, k, delta, g)
+    v = np.empty(144)
+    edges.hessian_values(x, pairs, prm, k, delta, v)
+    h = _blocks(v)
+
+    def central(step):
+        gf = np.zeros(12)
+        hf = np.zeros((12, 12))
+        for i in range(12):
+            xp, xm = x.reshape(-1).copy(), x.reshape(-1).copy()
+            xp[i] += step
+            xm[i] -= step
+            xp, xm = xp.reshape(4, 3), xm.reshape(4, 3)
+            gf[i] = (edges.energy(xp, pairs, prm, k, delta)
+                     - edges.energy(xm, pairs, prm, k, delta)) / (2 * step)
+            gp, gm = np.zeros((4, 3)), np.zeros((4, 3))
+            edges.gradient(xp, pairs, prm, k, delta, gp)
+            edges.gradient(xm, pairs, prm, k, delta, gm)
+            hf[:, i] = (gp - gm).reshape(-1) / (2 * step)
+        return gf, hf
+
+    step = 1e-7 * np.abs(x).max()
+    (g1, h1), (g2, h2) = central(step), central(0.5 * step)
+    return g.reshape(-1), (4 * g2 - g1) / 3, h, (4 * h2 - h1) / 3
+
+
+def _weights(x, prm):
+    """(mollifier, fade of s, fade of t) of the pair 0-1 / 2-3 at x."""
+    s, t, _, _, _, c = edges.closest(x, 0, 1, 2, 3)
+    return edges._mollifier(c, prm[0, 0])[0], edges._fade(s, prm[0, 1])[0], \
+        edges._fade(t, prm[0, 2])[0]
+
+
+def test_edge_penalty_gradient_and_hessian_match_finite_differences_in_every_region():
+    # random pairs of crossing edges: closest points inside both edges (full weight), in an
+    # end fade of one or both, near-parallel ones (inside the mollifier's band), and pairs whose
+    # closest point is an end node (the term does not act: zero)
+    rng = np.random.default_rng(0)
+    pairs = np.array([[0, 1, 2, 3]])
+    seen = set()
+    for it in range(600):
+        u = rng.normal(size=3)
+        perp = np.cross(u, rng.normal(size=3))
+        perp /= np.linalg.norm(perp)
+        ang = rng.uniform(0.002, 0.06) if it % 3 == 1 else rng.uniform(0.3, np.pi / 2)
+        v = np.cos(ang) * u + np.sin(ang) * np.linalg.norm(u) * np.cross(perp, u) / np.linalg.norm(u)
+        # the closest points at parameters s0, t0 (some near the ends), the edges delta/2 apart
+        s0, t0 = rng.choice([0.02, 0.1, 0.5, 0.93, 1.05], size=2) + 0.02 * rng.normal(size=2)
+        x = np.zeros((4, 3))
+        x[1] = u
+        x[2] = s0 * u + 0.2 * perp - t0 * v
+        x[3] = x[2] + v
+        delta = 0.4
+        prm = np.empty((1, 3))
+        edges.rest_params(x + 0.05 * rng.normal(size=(4, 3)), pairs, delta, prm)
+        g, gf, h, hf = _edge_fd(x, prm, 2.0, delta)
+        assert np.array_equal(h, h.T)
+        m, ps, pt = _weights(x, prm)
+        if m * ps * pt == 0.0:
+            assert not g.any() and not h.any()
+            seen.add("zero")
+            continue
+        assert np.abs(gf - g).max() <= 1e-6 * np.abs(g).max()
+        assert np.abs(hf - h).max() <= 1e-6 * np.abs(h).max()
+        seen.add(("mollified" if m < 1 else "full", ps < 1 or pt < 1))
+    assert seen == {"zero", ("full", False), ("full", True), ("mollified", False),
+                    ("mollified", True)}
+
+
+def test_two_crossing_rods_pressed_together_follow_the_gap_law():
+    """Rod B (along y) lies over rod A (along x) and is pressed down by P at its middle: the
+    penalty force k (delta - d) balances P, so the gap is delta - P / k (closed form), the
+    reaction is split over A's end nodes by the lever rule (1 - s, s), and parallel rods feel
+    nothing of it (mollifier zero: their contact is the node-to-triangle term's)."""
+    k, delta, p_load = 40.0, 0.1, 1.5
+    pairs = np.array([[0, 1, 2, 3]])
+    rest = np.array([[0.0, 0, 0], [2, 0, 0], [0.6, -1, 0], [0.6, 1, 0]])
+    prm = np.empty((1, 3))
+    edges.rest_params(rest, pairs, delta, prm)
+
+    def state(z):
+        x = rest.copy()
+        x[2:, 2] = z
+        return x
+
+    def total(z):  # penalty + the load's potential (P at B's middle, downwards)
+        return edges.energy(state(z), pairs, prm, k, delta) + p_load * z
+
+    z = scipy.optimize.minimize_scalar(total, bounds=(0.0, delta), method="bounded",
+                                       options={"xatol": 1e-12}).x
+    assert z == pytest.approx(delta - p_load / k, abs=1e-8)
+    g = np.zeros((4, 3))
+    fmax = edges.gradient(state(z), pairs, prm, k, delta, g)
+    assert fmax == pytest.approx(p_load, rel=1e-6)
+    assert g.sum(axis=0) == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)  # action and reaction
+    # A's closest point is at s = 0.3: its end nodes carry 0.7 P and 0.3 P downwards
+    assert -g[[0, 1], 2] == pytest.approx([-0.7 * p_load, -0.3 * p_load], rel=1e-6)
+    assert -g[[2, 3], 2] == pytest.approx([0.5 * p_load, 0.5 * p_load], rel=1e-6)
+    parallel = state(0.5 * delta)
+    parallel[2:, :2] = [[0.0, 0.0], [2.0, 0.0]]
+    assert edges.energy(parallel, pairs, prm, k, delta) == 0.0
+    # rod B moved to A's end (closest point at A's end node 1): the node-to-triangle term's
+    # contact, not counted again here
+    beyond = state(0.5 * delta)
+    beyond[2:, 0] = 2.3
+    assert edges.energy(beyond, pairs, prm, k, delta) == 0.0
+
+
+def test_crossing_guard_sees_an_edge_pass_through_an_edge():
+    """Two triangles whose edges cross on a straight path while no node passes through a
+    triangle: the node-to-triangle test misses it, the edge test and the term's energy see it."""
+    tri = np.array([[0, 1, 2], [3, 4, 5]])
+    # triangle 0-1-2 flat at z = 0 below y = 0; triangle 3-4-5 upright in the plane x = 0, its
+    # edge 3-4 (along y, from y = -1.5 to 1) 0.2 above, crossing edges 0-1 and 0-2 seen from above
+    xa = np.array([[-1.0, 0, 0], [1, 0, 0], [0.5, -1, 0],
+                   [0.0, -1.5, 0.2], [0.0, 1, 0.2], [0, 1, 1.2]])
+    xb = xa.copy()
+    xb[3:, 2] -= 0.4  # triangle 3-4-5 moves down 0.4: its edge 3-4 through edges 0-1 and 0-2
+    assert crossing.first_crossing(xa, xb, tri) == (-1, -1)
+    ed = crossing.grid.mesh_edges(tri)
+    e, f = crossing.first_edge_crossing(xa, xb, ed)
+    assert e >= 0
+    assert {tuple(ed[e]), tuple(ed[f])} in ({(0, 1), (3, 4)}, {(0, 2), (3, 4)})
+    assert crossing.first_edge_crossing(xa, xa + 0.25 * (xb - xa), ed) == (-1, -1)
+    assert detect.find(xb, tri).count == 1  # the end state does intersect
+    from barhinge.contact.term import ContactTerm
+
+    term = ContactTerm(tri, 0.05, 1.0, 0.025, xa)
+    term.accept(xa)
+    assert term.energy(xb) == np.inf
+    assert np.isfinite(term.energy(xa + 0.25 * (xb - xa)))  # a quarter of the way: not through
+
+
+def test_open_sink_base_with_contact_folds_without_intersection():
+    """openSinkBase at 100 % with contact: every attempt of the default path converged through
+    itself with the node-to-triangle term alone (an edge passes through an edge on Newton's
+    straight steps, unseen by that term's guard); with the edge term it certifies."""
+    import warnings
+
+    from studies.data import data_dir
+
+    path = data_dir() / "patterns" / "origami-simulator" / "assets" / "Bases" / "openSinkBase.svg"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = bh.triangulate(bh.load(path))
+    t = 0.005 * float(np.ptp(mesh.vertices_3d, axis=0).max())
+    res = bh.fold(bh.Scene(mesh, percent=1.0, terms=CONTACT, thickness=t), tol=1e-8)
+    assert res.status == "converged" and res.info["winner"] is not None
+    assert res.self_intersections.count == 0 and res.valid_fold

@@ -6,8 +6,10 @@
   that intersects itself.
 * `barhinge.contact.term`: the ``contact`` term of a scene (``terms=(...,
   "contact")`` with ``thickness``), a node-to-triangle penalty
-  (`barhinge.contact.penalty`) on a skin neighbour list built by the spatial
-  hash of `barhinge.contact.grid`.
+  (`barhinge.contact.penalty`) and an edge-to-edge penalty
+  (`barhinge.contact.edges`) on skin neighbour lists built by the spatial
+  hash of `barhinge.contact.grid`, with a crossing guard for static steps
+  (`barhinge.contact.crossing`).
 """
 
 from .detect import Intersections, find

@@ -1,19 +1,31 @@
-"""Did a step carry a node through a triangle?  (The static solvers' tunnelling guard.)
+"""Did a step carry a node through a triangle or an edge through an edge?  (The tunnelling guard.)
 
 Every node moves on the straight line x(tau) = x_a + tau (x_t - x_a), tau in
 [0, 1], from an accepted state x_a to a trial state x_t.  Node p crosses
 triangle T (not containing p) when the signed distance s(tau) of p to T's
 plane (a cubic in tau) changes sign at some tau where p lies inside T.  The
-cubic is sampled at ``SAMPLES + 1`` equally spaced tau; every sign change is
-bisected to its root and the inside test made there.  This is continuous
-collision detection (Provot, "Collision and self-collision handling in cloth
-model dedicated to design garments", Graphics Interface 1997, sec. 4, who
-solves the cubic exactly) with the cubic's roots found by sampling: two
+cubic is sampled at ``SAMPLES + 1`` equally spaced tau; every sign change
+between two samples off the plane (a sample exactly on it is passed over, so
+that a node of a flat sheet leaving the plane of its neighbours does not count
+and one that touches the plane at a sample on its way through does) is
+bisected to its root and the inside test made there.
+
+This is continuous collision detection (Provot, "Collision and self-collision
+handling in cloth model dedicated to design garments", Graphics Interface
+1997, sec. 4, who solves the cubic exactly) with the cubic's roots found by sampling: two
 roots within one sample interval are missed.  `ContactTerm` makes the
 energy of a crossed trial state infinite, so a line search on the energy
 (Newton's, the relaxation's restarts) cuts the step instead of jumping through
 a layer.  Broad phase: triangle boxes over both states in the hash of
 `barhinge.contact.grid`, queried with each node's segment box.
+
+Edge through edge (`first_edge_crossing`): edges (a0, a1) and (b0, b1)
+sharing no node pass through each other where the four nodes become coplanar,
+a sign change of the triple product ``(u x v) . (x_b0 - x_a0)`` (a cubic in
+tau as well; Provot 1997, sec. 4, the edge-edge case), at a tau where the two
+lines meet inside both edges.  The same sampling and bisection find the
+roots; parallel edges are passed over (their end nodes meet the triangles
+first). Broad phase: the edges' boxes over both states, one query per edge.
 """
 
 from __future__ import annotations
@@ -67,6 +79,8 @@ def _crosses(xa, xt, p, a, b, c, buf):
         tau = i / SAMPLES
         _at(xa, xt, tau, nodes, buf)
         s_now = _side(buf[0], buf, 1, 2, 3)[0]
+        if s_now == 0.0:
+            continue  # on the plane at a sample: the sign after it decides (module doc)
         if (s_prev > 0.0 and s_now < 0.0) or (s_prev < 0.0 and s_now > 0.0):
             lo, hi, s_lo = t_prev, tau, s_prev
             for _ in range(30):
@@ -132,3 +146,108 @@ def first_crossing(xa: np.ndarray, xt: np.ndarray, faces: np.ndarray) -> tuple[i
     start, items, mask = grid.build(lo, hi, h)
     p, t = _first_crossing(xa, xt, faces, lo, hi, h, start, items, mask)
     return int(p), int(t)
+
+
+@njit(cache=True, inline="always")
+def _coplanar(buf):
+    """Triple product (u x v) . (x_b0 - x_a0) of the edges in rows 0, 1 and 2, 3 of ``buf``."""
+    ux, uy, uz = buf[1, 0] - buf[0, 0], buf[1, 1] - buf[0, 1], buf[1, 2] - buf[0, 2]
+    vx, vy, vz = buf[3, 0] - buf[2, 0], buf[3, 1] - buf[2, 1], buf[3, 2] - buf[2, 2]
+    wx, wy, wz = buf[2, 0] - buf[0, 0], buf[2, 1] - buf[0, 1], buf[2, 2] - buf[0, 2]
+    return (uy * vz - uz * vy) * wx + (uz * vx - ux * vz) * wy + (ux * vy - uy * vx) * wz
+
+
+@njit(cache=True, inline="always")
+def _lines_meet_inside(buf):
+    """Whether the closest points of the two (coplanar) lines lie on both edges (closed)."""
+    ux, uy, uz = buf[1, 0] - buf[0, 0], buf[1, 1] - buf[0, 1], buf[1, 2] - buf[0, 2]
+    vx, vy, vz = buf[3, 0] - buf[2, 0], buf[3, 1] - buf[2, 1], buf[3, 2] - buf[2, 2]
+    wx, wy, wz = buf[0, 0] - buf[2, 0], buf[0, 1] - buf[2, 1], buf[0, 2] - buf[2, 2]
+    aa = ux * ux + uy * uy + uz * uz
+    ee = vx * vx + vy * vy + vz * vz
+    bb = ux * vx + uy * vy + uz * vz
+    cc = ux * wx + uy * wy + uz * wz
+    ff = vx * wx + vy * wy + vz * wz
+    den = aa * ee - bb * bb
+    if den <= 1e-14 * aa * ee:
+        return False  # parallel edges: their end nodes meet the triangles first
+    s = (bb * ff - cc * ee) / den
+    t = (aa * ff - bb * cc) / den
+    return 0.0 <= s <= 1.0 and 0.0 <= t <= 1.0
+
+
+@njit(cache=True)
+def _edges_cross(xa, xt, a0, a1, b0, b1, buf):
+    """Whether edge (a0, a1) passes through edge (b0, b1) on the straight path (module doc): the
+    triple product of the four nodes (a cubic in tau) changes sign where the edges meet."""
+    nodes = np.array([a0, a1, b0, b1])
+    _at(xa, xt, 0.0, nodes, buf)
+    s_prev = _coplanar(buf)
+    t_prev = 0.0
+    for i in range(1, SAMPLES + 1):
+        tau = i / SAMPLES
+        _at(xa, xt, tau, nodes, buf)
+        s_now = _coplanar(buf)
+        if s_now == 0.0:
+            continue  # coplanar at a sample: the sign after it decides
+        if (s_prev > 0.0 and s_now < 0.0) or (s_prev < 0.0 and s_now > 0.0):
+            lo, hi, s_lo = t_prev, tau, s_prev
+            for _ in range(30):
+                mid = 0.5 * (lo + hi)
+                _at(xa, xt, mid, nodes, buf)
+                s_mid = _coplanar(buf)
+                if (s_mid > 0.0) == (s_lo > 0.0):
+                    lo, s_lo = mid, s_mid
+                else:
+                    hi = mid
+            _at(xa, xt, 0.5 * (lo + hi), nodes, buf)
+            if _lines_meet_inside(buf):
+                return True
+        s_prev, t_prev = s_now, tau
+    return False
+
+
+@njit(cache=True)
+def _first_edge_crossing(xa, xt, edges, lo, hi, h, start, items, mask):
+    ne = edges.shape[0]
+    inv_h = 1.0 / h
+    mark = np.full(ne, -1, dtype=np.int64)
+    buf = np.empty((4, 3))
+    for e in range(ne):
+        a0, a1 = edges[e, 0], edges[e, 1]
+        i0, j0, k0, i1, j1, k1 = grid._cells(lo[e], hi[e], inv_h)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in range(k0, k1 + 1):
+                    q = grid._bucket(i, j, k, mask)
+                    for m in range(start[q], start[q + 1]):
+                        f = items[m]
+                        if f <= e or mark[f] == e:
+                            continue
+                        mark[f] = e
+                        b0, b1 = edges[f, 0], edges[f, 1]
+                        if a0 == b0 or a0 == b1 or a1 == b0 or a1 == b1:
+                            continue
+                        if (hi[e, 0] < lo[f, 0] or hi[f, 0] < lo[e, 0] or hi[e, 1] < lo[f, 1]
+                                or hi[f, 1] < lo[e, 1] or hi[e, 2] < lo[f, 2] or hi[f, 2] < lo[e, 2]):
+                            continue
+                        if _edges_cross(xa, xt, a0, a1, b0, b1, buf):
+                            return e, f
+    return -1, -1
+
+
+def first_edge_crossing(xa: np.ndarray, xt: np.ndarray, edges: np.ndarray) -> tuple[int, int]:
+    """``(edge, edge)`` (rows of ``edges``, (ne, 2)) of an edge passing through another between
+    states ``xa`` and ``xt`` (n, 3), or (-1, -1).  Broad phase: the boxes of the edges over both
+    states in the hash of `barhinge.contact.grid`."""
+    ne = len(edges)
+    lo, hi = np.empty((ne, 3)), np.empty((ne, 3))
+    lo2, hi2 = np.empty((ne, 3)), np.empty((ne, 3))
+    grid.edge_boxes(xa, edges, 0.0, lo, hi)
+    grid.edge_boxes(xt, edges, 0.0, lo2, hi2)
+    np.minimum(lo, lo2, out=lo)
+    np.maximum(hi, hi2, out=hi)
+    h = grid.cell_size(lo, hi)
+    start, items, mask = grid.build(lo, hi, h)
+    e, f = _first_edge_crossing(xa, xt, edges, lo, hi, h, start, items, mask)
+    return int(e), int(f)

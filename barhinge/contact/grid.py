@@ -123,3 +123,58 @@ def cell_size(lo: np.ndarray, hi: np.ndarray) -> float:
     ext = (hi - lo).max(axis=1)
     h = float(np.median(ext)) if ext.size else 1.0
     return h if h > 0.0 else 1.0
+
+
+def mesh_edges(tri: np.ndarray) -> np.ndarray:
+    """Unique edges (i < j) of the triangles ``tri`` (nt, 3), shape (ne, 2), sorted."""
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    e = np.sort(e, axis=1)
+    return np.ascontiguousarray(np.unique(e, axis=0), dtype=np.int64)
+
+
+@njit(cache=True)
+def edge_boxes(x, edges, pad, lo, hi):
+    """Axis-aligned boxes of the edges, grown by ``pad``; writes ``lo``, ``hi`` (ne, 3)."""
+    for e in range(edges.shape[0]):
+        for s in range(3):
+            a, b = x[edges[e, 0], s], x[edges[e, 1], s]
+            lo[e, s] = min(a, b) - pad
+            hi[e, s] = max(a, b) + pad
+
+
+@njit(cache=True)
+def edge_edge_pairs(edges, lo, hi, h, start, items, mask, count_only, out):
+    """Pairs of edges e < f whose boxes overlap and that share no node (hash of the edge boxes).
+
+    Two passes as `node_triangle_pairs`; written to ``out`` (npairs, 4) as
+    (a0, a1, b0, b1).
+    """
+    ne = edges.shape[0]
+    inv_h = 1.0 / h
+    mark = np.full(ne, -1, dtype=np.int64)
+    npairs = 0
+    for e in range(ne):
+        i0, j0, k0, i1, j1, k1 = _cells(lo[e], hi[e], inv_h)
+        a0, a1 = edges[e, 0], edges[e, 1]
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in range(k0, k1 + 1):
+                    q = _bucket(i, j, k, mask)
+                    for m in range(start[q], start[q + 1]):
+                        f = items[m]
+                        if f <= e or mark[f] == e:
+                            continue
+                        mark[f] = e
+                        b0, b1 = edges[f, 0], edges[f, 1]
+                        if a0 == b0 or a0 == b1 or a1 == b0 or a1 == b1:
+                            continue
+                        if (hi[e, 0] < lo[f, 0] or hi[f, 0] < lo[e, 0] or hi[e, 1] < lo[f, 1]
+                                or hi[f, 1] < lo[e, 1] or hi[e, 2] < lo[f, 2] or hi[f, 2] < lo[e, 2]):
+                            continue
+                        if not count_only:
+                            out[npairs, 0] = a0
+                            out[npairs, 1] = a1
+                            out[npairs, 2] = b0
+                            out[npairs, 3] = b1
+                        npairs += 1
+    return npairs

@@ -45,10 +45,13 @@ Contact
 -------
 Where the scene has the ``contact`` term, an attempt that converges
 to a state in which two non-adjacent triangles intersect
-(`barhinge.contact.detect`) counts as failed and the next one starts; the
-term's penalty and Newton's crossing guard act on nodes against triangles,
-so an edge can pass through an edge (the bird and open sink bases) and a
-relaxation can carry layers through each other.
+(`barhinge.contact.detect`) counts as failed and the next one starts.  The
+term's penalties and crossing guard act node against triangle and edge
+against edge (`barhinge.contact.term`), but the guard samples each step's
+path (two crossings within one sample are missed) and an explicit or
+relaxation step longer than its bound is checked only at its ends; with the
+node-to-triangle part alone, Newton converged through itself on the square,
+bird and open sink bases (an edge passing through an edge).
 
 Time limit
 ----------
