@@ -15,7 +15,8 @@ Timed on the same state, CPU time of this thread, minimum over ``--repeats``:
 * ``rest``: one explicit step without contact (`run_steps`, 1 step, the
   kernel the contact pass calls);
 * ``contact``: the contact pass of one step (`barhinge.contact.dynamics`:
-  the skin-list check plus the penalty gradient);
+  the skin-list check plus the node-to-triangle and edge-to-edge penalty
+  forces);
 * ``step``: `ExplicitState.advance` with contact, per step (both, with the
   per-step displacement check and the Python loop around them);
 * ``rebuild``: one neighbour-list build (amortised over the steps between
@@ -40,7 +41,7 @@ import time
 import numpy as np
 
 import barhinge as bh
-from barhinge.contact import penalty
+from barhinge.contact import edges, penalty
 from barhinge.scene import TERMS
 from barhinge.solvers.explicit import ExplicitState, run_steps
 
@@ -92,6 +93,7 @@ def measure(a, offset):
     dt = min(m.dt, m.contact.stable_dt(m.masses, 0.9)) * 1e-3  # tiny: the state stays put
     m.contact.build(st.x)
     n_active = len(m.contact.active(st.x))
+    n_edge_active = len(m.contact.active_edges(st.x)[0])
     args = (1, st.x, st.v, st.xprev, st.theta, st.grad, m.loads, st.inv_m, st.free, m.bars, m.bar_k,
             m.bar_rest, m.bar_damping, m.hinges, m.hinge_k, m.hinge_target, m.faces, m.face_k,
             m.face_rest, dt, False, m._bar_laws, m.bar_law, st.bar_lp[0], st.bar_lp[1],
@@ -110,6 +112,8 @@ def measure(a, offset):
         for _ in range(k):
             m.contact.update(st.x)
             penalty.forces_with(st.x, m.contact.pairs, m.contact.k, m.contact.delta, m.loads, fext)
+            edges.subtract_gradient(st.x, m.contact.edge_pairs, m.contact.edge_prm, m.contact.k,
+                                    m.contact.delta, fext)
 
     def step():
         st.advance(k, dt, False)
@@ -123,7 +127,8 @@ def measure(a, offset):
     t_build = cpu(lambda: m.contact.build(st.x), a.repeats)
     over = (t_step - t_rest) / t_rest
     print(f"{'offset' if offset else 'aligned'} stacked fold: {m.n_nodes} nodes, {len(m.faces)} triangles, {len(m.contact.pairs)} "
-          f"candidate pairs, {n_active} in contact; load {os.getloadavg()[0]:.2f}")
+          f"node-triangle candidate pairs, {n_active} in contact, {len(m.contact.edge_pairs)} edge "
+          f"pairs, {n_edge_active} in contact; load {os.getloadavg()[0]:.2f}")
     print(f"rest of the step     {1e3 * t_rest:8.3f} ms")
     print(f"contact pass         {1e3 * t_contact:8.3f} ms  ({100 * t_contact / t_rest:.1f} % of the rest)")
     print(f"step with contact    {1e3 * t_step:8.3f} ms")

@@ -496,6 +496,21 @@ def test_open_sink_base_with_contact_folds_without_intersection():
         warnings.simplefilter("ignore")
         mesh = bh.triangulate(bh.load(path))
     t = 0.005 * float(np.ptp(mesh.vertices_3d, axis=0).max())
-    res = bh.fold(bh.Scene(mesh, percent=1.0, terms=CONTACT, thickness=t), tol=1e-8)
+    scene = bh.Scene(mesh, percent=1.0, terms=CONTACT, thickness=t)
+    res = bh.fold(scene, tol=1e-8)
     assert res.status == "converged" and res.info["winner"] is not None
     assert res.self_intersections.count == 0 and res.valid_fold
+    # at that state edge pairs carry contact; the model's Hessian, edge blocks included, is the
+    # derivative of its gradient
+    m = bh.Model(scene)
+    x = m.from_pattern_units(res.positions)
+    assert (m.contact.edge_distances(x) < m.contact.delta).any()
+    h = m.hessian(x).toarray()
+    assert np.array_equal(h, h.T)
+    step = 1e-7 * m.scale
+    for i in range(3 * m.n_nodes):
+        xp, xm = x.copy().reshape(-1), x.copy().reshape(-1)
+        xp[i] += step
+        xm[i] -= step
+        col = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).reshape(-1) / (2 * step)
+        assert np.abs(col - h[:, i]).max() <= 1e-5 * np.abs(h).max()

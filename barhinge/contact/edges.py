@@ -119,6 +119,29 @@ def _offset(x, pairs, i):
 
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _interior(x, pairs, i):
+    """Whether the closest points of pair i lie strictly inside both edges (the only pairs the
+    energy acts on): the unclamped parameters ``s = (b f - c e) / den`` and ``t = (a f - b c)
+    / den`` of `closest` in (0, 1), tested on their numerators (no division, no square root:
+    most candidate pairs of a flat stack meet end node to end node and stop here)."""
+    a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
+    ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
+    vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
+    wx, wy, wz = x[a0, 0] - x[b0, 0], x[a0, 1] - x[b0, 1], x[a0, 2] - x[b0, 2]
+    aa = ux * ux + uy * uy + uz * uz
+    ee = vx * vx + vy * vy + vz * vz
+    bb = ux * vx + uy * vy + uz * vz
+    cc = ux * wx + uy * wy + uz * wz
+    ff = vx * wx + vy * wy + vz * wz
+    den = aa * ee - bb * bb
+    if not den > 1e-14 * aa * ee:
+        return False
+    sn = bb * ff - cc * ee
+    tn = aa * ff - bb * cc
+    return 0.0 < sn < den and 0.0 < tn < den
+
+
 #: Direction coefficients sigma_mk of the parameters s (m = 0) and t (m = 1) (module doc).
 _SIGMA = np.array([[-1.0, 1.0, 0.0, 0.0], [0.0, 0.0, 1.0, -1.0]])
 
@@ -179,7 +202,8 @@ def acting_distances(x, pairs, prm, out):
     for i in range(pairs.shape[0]):
         r0, r1, r2, s, t, _, _, _, c = _offset(x, pairs, i)
         w = _mollifier(c, prm[i, 0])[0] * _fade(s, prm[i, 1])[0] * _fade(t, prm[i, 2])[0]
-        out[i] = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) if w > 0.0 else np.inf
+        on = w > 0.0 and _interior(x, pairs, i)
+        out[i] = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) if on else np.inf
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -188,6 +212,8 @@ def energy(x, pairs, prm, k, delta):
     total = 0.0
     d2max = delta * delta
     for i in range(pairs.shape[0]):
+        if not _interior(x, pairs, i):
+            continue
         r0, r1, r2, s, t, _, _, _, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
         if dd < d2max:
@@ -198,9 +224,9 @@ def energy(x, pairs, prm, k, delta):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
-def _jacobian(x, nodes, s, t, r, jac):
-    """``jac`` (2, 12) = d(s, t)/dx with both parameters free: -(2 G)^-1 B^T (module doc)."""
-    e = np.empty((2, 3))
+def _jacobian(x, nodes, s, t, r, e, jac):
+    """``jac`` (2, 12) = d(s, t)/dx with both parameters free: -(2 G)^-1 B^T (module doc);
+    ``e`` (2, 3) receives the directions.  Returns the entries of (2 G)^-1."""
     for q in range(3):
         e[0, q] = x[nodes[1], q] - x[nodes[0], q]
         e[1, q] = -(x[nodes[3], q] - x[nodes[2], q])
@@ -216,22 +242,17 @@ def _jacobian(x, nodes, s, t, r, jac):
             b1 = 2.0 * (beta[k] * e[1, a] + _SIGMA[1, k] * r[a])
             jac[0, 3 * k + a] = -(i00 * b0 + i01 * b1)
             jac[1, 3 * k + a] = -(i01 * b0 + i11 * b1)
-    return e, (i00, i01, i11)
+    return i00, i01, i11
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
-def _pair_gradient(x, pairs, prm, i, k, delta, out, sign):
-    """``out += sign dE_i/dx`` for pair i; returns its force k (delta - d) (0 where it does not
-    act)."""
-    r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
-    dd = r0 * r0 + r1 * r1 + r2 * r2
-    if dd >= delta * delta or dd <= 0.0:
-        return 0.0
-    ps, dps, _ = _fade(s, prm[i, 1])
-    pt, dpt, _ = _fade(t, prm[i, 2])
+def _pair_gradient(x, pairs, prm, i, k, delta, out, sign, jac, e, r, r0, r1, r2, s, t, aa, ee,
+                   bb, c, dd, ps, dps, pt, dpt):
+    """``out += sign dE_i/dx`` for pair i in contact with both fades non-zero, from its `_offset`
+    values; returns its weighted force.  The caller's loop makes those checks (made in this
+    body, they made the pass over the 10k-node stack of benchmarks/contact.py 5 times slower).
+    ``jac`` (2, 12), ``e`` (2, 3), ``r`` (3,): scratch for the parameters' Jacobian."""
     fade = ps * pt
-    if fade == 0.0:
-        return 0.0
     a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
     d = np.sqrt(dd)
     f = k * (delta - d)
@@ -267,34 +288,50 @@ def _pair_gradient(x, pairs, prm, i, k, delta, out, sign):
             out[b1, q] += gv
     if fade < 1.0:
         # m f (psi'(s) psi(t) ds/dx + psi(s) psi'(t) dt/dx)
-        jac = np.empty((2, 12))
-        r = np.array([r0, r1, r2])
-        _jacobian(x, (a0, a1, b0, b1), s, t, r, jac)
+        r[0], r[1], r[2] = r0, r1, r2
+        _jacobian(x, (a0, a1, b0, b1), s, t, r, e, jac)
         cs = sign * m * f0 * dps * pt
         ct = sign * m * f0 * ps * dpt
-        nodes = (a0, a1, b0, b1)
-        for kk in range(4):
-            for q in range(3):
-                out[nodes[kk], q] += cs * jac[0, 3 * kk + q] + ct * jac[1, 3 * kk + q]
+        for q in range(3):
+            out[a0, q] += cs * jac[0, q] + ct * jac[1, q]
+            out[a1, q] += cs * jac[0, 3 + q] + ct * jac[1, 3 + q]
+            out[b0, q] += cs * jac[0, 6 + q] + ct * jac[1, 6 + q]
+            out[b1, q] += cs * jac[0, 9 + q] + ct * jac[1, 9 + q]
     return fade * m * f
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def gradient(x, pairs, prm, k, delta, grad):
-    """Add dE/dx of every pair into ``grad`` (n, 3); return the largest weighted pair force."""
+def _add_gradient(x, pairs, prm, k, delta, out, sign):
+    """``out += sign dE/dx`` over the pairs; returns the largest weighted pair force."""
+    jac, e, r = np.empty((2, 12)), np.empty((2, 3)), np.empty(3)
+    d2max = delta * delta
     fmax = 0.0
     for i in range(pairs.shape[0]):
-        f = _pair_gradient(x, pairs, prm, i, k, delta, grad, 1.0)
+        if not _interior(x, pairs, i):
+            continue
+        r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
+        dd = r0 * r0 + r1 * r1 + r2 * r2
+        if dd >= d2max or dd <= 0.0:
+            continue
+        ps, dps, _ = _fade(s, prm[i, 1])
+        pt, dpt, _ = _fade(t, prm[i, 2])
+        if ps * pt == 0.0:
+            continue
+        f = _pair_gradient(x, pairs, prm, i, k, delta, out, sign, jac, e, r, r0, r1, r2, s, t,
+                           aa, ee, bb, c, dd, ps, dps, pt, dpt)
         if f > fmax:
             fmax = f
     return fmax
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def gradient(x, pairs, prm, k, delta, grad):
+    """Add dE/dx of every pair into ``grad`` (n, 3); return the largest weighted pair force."""
+    return _add_gradient(x, pairs, prm, k, delta, grad, 1.0)
+
+
 def subtract_gradient(x, pairs, prm, k, delta, fext):
     """``fext -= dE/dx`` (n, 3): add the edge penalty force to ``fext`` (the explicit pass)."""
-    for i in range(pairs.shape[0]):
-        _pair_gradient(x, pairs, prm, i, k, delta, fext, -1.0)
+    _add_gradient(x, pairs, prm, k, delta, fext, -1.0)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -319,12 +356,13 @@ def hessian_values(x, pairs, prm, k, delta, vals):
     d2max = delta * delta
     for i in range(pairs.shape[0]):
         o144 = 144 * i
+        inside = _interior(x, pairs, i)
         r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
         ps, dps, ddps = _fade(s, prm[i, 1])
         pt, dpt, ddpt = _fade(t, prm[i, 2])
         fade = ps * pt
-        if dd >= d2max or dd <= 0.0 or fade == 0.0:
+        if not inside or dd >= d2max or dd <= 0.0 or fade == 0.0:
             for q in range(144):
                 vals[o144 + q] = 0.0
             continue
@@ -342,7 +380,7 @@ def hessian_values(x, pairs, prm, k, delta, vals):
             for q in range(4):
                 for sa in range(3):
                     bmat[q, m_, sa] = 2.0 * (beta[q] * e[m_, sa] + _SIGMA[m_, q] * r[sa])
-        _, (i00, i01, i11) = _jacobian(x, nodes, s, t, r, jac)
+        i00, i01, i11 = _jacobian(x, nodes, s, t, r, e, jac)
         d = np.sqrt(dd)
         gap = delta - d
         f0 = 0.5 * k * gap * gap
