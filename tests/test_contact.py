@@ -514,3 +514,19 @@ def test_open_sink_base_with_contact_folds_without_intersection():
         xm[i] -= step
         col = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).reshape(-1) / (2 * step)
         assert np.abs(col - h[:, i]).max() <= 1e-5 * np.abs(h).max()
+    # and the explicit pass adds the same force, edge pairs included, to the loads
+    from barhinge.contact import dynamics
+    from barhinge.solvers.explicit import ExplicitState
+
+    st = ExplicitState(m)
+    st.x[:] = x
+    seen = []
+    args = [None] * 21
+    args[19], args[20] = 1e-12, False
+    dynamics.advance(st, 1, lambda *call: seen.append(np.array(call[6])), tuple(args), 6, 19)
+    g = np.zeros_like(x)
+    m.contact.gradient(x, g)
+    g_nodes = np.zeros_like(x)
+    penalty.gradient(x, m.contact.pairs, m.contact.k, m.contact.delta, g_nodes)
+    assert np.abs(g - g_nodes).max() > 1e-3 * np.abs(g).max()  # the edge pairs push too
+    assert np.abs(seen[0] - (m.loads - g)).max() <= 1e-12 * np.abs(g).max()

@@ -11,17 +11,17 @@ No tunnelling in one step
 -------------------------
 After every step the largest nodal displacement (``max |v| dt``: the step
 moves every node by v dt in both schemes) is compared with a quarter of the
-contact distance delta.  The distance from a node to a triangle
-(or between two edges) changes by at most the sum of the largest
-displacements of its four nodes, so below that bound it changes by at most
-delta / 2 per step: a node (an edge) cannot pass from outside the contact
-zone (d >= delta) through the triangle (the edge, d = 0) in one step without
-ending some step inside the zone, where the penalty pushes it back.  A step that moves some node further
-(Origami Simulator's dynamics moves nodes fast while a fold starts) is
-checked instead by the crossing tests of `barhinge.contact.crossing` between
-the states before and after it; a crossing raises `SolverDivergedError`
-naming the node and the triangle, or the two edges (reduce the time step).  The time step is
-bounded by the penalty's stiffness as well
+contact distance delta. The distance from a node to a triangle (or between two
+edges) changes by at most the sum of the largest displacements of its four
+nodes, so below that bound it changes by at most delta / 2 per step: a node
+(an edge) cannot pass from outside the contact zone (d >= delta) through the
+triangle (the edge, d = 0) in one step without ending some step inside the
+zone, where the penalty pushes it back. A step that moves some node further
+(Origami Simulator's dynamics moves nodes fast while a fold starts) is checked
+instead by the crossing tests of `barhinge.contact.crossing` between the
+states before and after it; a crossing raises `SolverDivergedError` naming the
+node and the triangle, or the two edges (reduce the time step). The time step
+is bounded by the penalty's stiffness as well
 (`barhinge.contact.term.ContactTerm.stable_dt`).
 """
 

@@ -15,8 +15,8 @@ With ``u = x_a1 - x_a0``, ``v = x_b1 - x_b0`` and the closest points
 the penalty of the node-to-triangle term times two weights:
 
 * the mollifier of Li et al., "Incremental Potential Contact", ACM Trans.
-  Graph. 39(4), 2020, sec. 4 (the mollified edge-edge barrier): with ``c = |u x v|^2`` and ``eps_x = 1e-3
-  |u_0|^2 |v_0|^2`` (rest lengths), ``m(c) = c / eps_x (2 - c / eps_x)`` for
+  Graph. 39(4), 2020, sec. 4 (the mollified edge-edge barrier): with
+  ``c = |u x v|^2`` and ``eps_x = 1e-3 |u_0|^2 |v_0|^2`` (rest lengths), ``m(c) = c / eps_x (2 - c / eps_x)`` for
   c < eps_x, 1 otherwise; C1 in c and zero with its gradient for parallel
   edges, whose closest points are not unique (the distance's Hessian grows as
   1 / c there).  Two parallel edges are held apart through their end nodes by
@@ -75,7 +75,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-#: Mollifier threshold relative to |u_0|^2 |v_0|^2 (Li et al. 2020, the mollified edge-edge barrier).
+#: Mollifier threshold relative to |u_0|^2 |v_0|^2 (Li et al. 2020, mollified edge-edge barrier).
 MOLLIFIER = 1e-3
 
 
@@ -319,8 +319,7 @@ def _add_gradient(x, pairs, prm, k, delta, out, sign):
             continue
         f = _pair_gradient(x, pairs, prm, i, k, delta, out, sign, jac, e, r, r0, r1, r2, s, t,
                            aa, ee, bb, c, dd, ps, dps, pt, dpt)
-        if f > fmax:
-            fmax = f
+        fmax = max(fmax, f)
     return fmax
 
 

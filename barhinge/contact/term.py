@@ -11,16 +11,16 @@ an edge while every node stays clear of every triangle (the open sink base at
 Neighbour list
 --------------
 The candidate pairs are those whose node lies closer than ``delta + skin`` to
-the triangle (and the edge pairs closer than ``delta + skin`` to each other) (found by the box test of `barhinge.contact.grid`, then the exact
-distance) at a reference state x_ref.  As long as no node has moved more than ``skin / 2`` from x_ref, a
-pair closer than ``delta`` now was closer than ``delta + skin`` at x_ref
-(the distance from a node to a triangle, or between two edges, changes by at
-most twice the largest displacement of its four nodes, twice ``skin / 2``),
-so it is in the list:
-the list is rebuilt only when some node has moved further (Verlet's skin
-criterion; Allen & Tildesley, "Computer Simulation of Liquids", 1987,
-sec. 5.3).  The energy, gradient and Hessian are those of all pairs within
-``delta``, whatever the list's age.
+the triangle (and the edge pairs closer than ``delta + skin`` to each other)
+(found by the box test of `barhinge.contact.grid`, then the exact distance) at
+a reference state x_ref. As long as no node has moved more than ``skin / 2``
+from x_ref, a pair closer than ``delta`` now was closer than ``delta + skin``
+at x_ref (the distance from a node to a triangle, or between two edges,
+changes by at most twice the largest displacement of its four nodes, twice
+``skin / 2``), so it is in the list: the list is rebuilt only when some node
+has moved further (Verlet's skin criterion; Allen & Tildesley, "Computer
+Simulation of Liquids", 1987, sec. 5.3).  The energy, gradient and Hessian
+are those of all pairs within ``delta``, whatever the list's age.
 """
 
 from __future__ import annotations
