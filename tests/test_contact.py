@@ -267,6 +267,7 @@ def test_without_contact_no_contact_code_runs_and_results_are_bit_identical(monk
         for name in ("energy", "gradient", "hessian_values", "subtract_gradient"):
             mp.setattr(edges, name, refuse)
         mp.setattr(crossing, "first_edge_crossing", refuse)
+        mp.setattr(crossing, "listed_crossing", refuse)
         assert outputs() == reference
 
 
@@ -335,6 +336,8 @@ def test_default_path_with_contact_passes_over_an_attempt_that_converged_through
         mp.setattr(edges, "gradient", lambda *a: 0.0)
         mp.setattr(edges, "hessian_values", lambda x, p, prm, k, d, vals: vals.fill(0.0))
         mp.setattr(crossing, "first_edge_crossing", lambda *a: (-1, -1))
+        listed = crossing.listed_crossing
+        mp.setattr(crossing, "listed_crossing", lambda xa, xt, p, e: listed(xa, xt, p, e[:0]))
         newton = bh.fold(scene, solver="newton")
         assert newton.status == "converged" and newton.self_intersections.count > 0
         res = bh.fold(scene, attempts=["newton"])
@@ -458,7 +461,7 @@ def test_two_crossing_rods_pressed_together_follow_the_gap_law():
     assert edges.energy(beyond, pairs, prm, k, delta) == 0.0
 
 
-def test_crossing_guard_sees_an_edge_pass_through_an_edge():
+def test_crossing_guard_sees_an_edge_pass_through_an_edge(monkeypatch):
     """Two triangles whose edges cross on a straight path while no node passes through a
     triangle: the node-to-triangle test misses it, the edge test and the term's energy see it."""
     tri = np.array([[0, 1, 2], [3, 4, 5]])
@@ -481,6 +484,18 @@ def test_crossing_guard_sees_an_edge_pass_through_an_edge():
     term.accept(xa)
     assert term.energy(xb) == np.inf
     assert np.isfinite(term.energy(xa + 0.25 * (xb - xa)))  # a quarter of the way: not through
+    # a short step (2 x 0.004 below delta + skin: only the listed pairs are checked) through
+    near = xa.copy()
+    near[3:, 2] -= 0.198  # edge 3-4 0.002 above edge 0-1, inside the contact distance
+    term.accept(near)
+    down = near.copy()
+    down[3:, 2] -= 0.004
+    term.update(down)
+    with monkeypatch.context() as mp:  # the hash-wide checks are not needed for this step
+        mp.setattr(crossing, "first_crossing", None)
+        mp.setattr(crossing, "first_edge_crossing", None)
+        assert term.crossed(down) and term.energy(down) == np.inf
+        assert not term.crossed(near + 0.25 * (down - near))
 
 
 def test_open_sink_base_with_contact_folds_without_intersection():

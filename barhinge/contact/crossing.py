@@ -251,3 +251,18 @@ def first_edge_crossing(xa: np.ndarray, xt: np.ndarray, edges: np.ndarray) -> tu
     start, items, mask = grid.build(lo, hi, h)
     e, f = _first_edge_crossing(xa, xt, edges, lo, hi, h, start, items, mask)
     return int(e), int(f)
+
+
+@njit(cache=True)
+def listed_crossing(xa, xt, pairs, edge_pairs):
+    """Whether a listed node-triangle pair (p, a, b, c) or edge pair (a0, a1, b0, b1) crosses
+    between ``xa`` and ``xt`` (the short-step check of `barhinge.contact.term.ContactTerm`)."""
+    buf = np.empty((4, 3))
+    for i in range(pairs.shape[0]):
+        if _crosses(xa, xt, pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3], buf):
+            return True
+    for i in range(edge_pairs.shape[0]):
+        if _edges_cross(xa, xt, edge_pairs[i, 0], edge_pairs[i, 1], edge_pairs[i, 2],
+                        edge_pairs[i, 3], buf):
+            return True
+    return False

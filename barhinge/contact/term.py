@@ -175,10 +175,22 @@ class ContactTerm:
 
     def crossed(self, x: np.ndarray) -> bool:
         """Whether the straight path from the accepted state (`accept`) to ``x`` carries a node
-        through a triangle or an edge through an edge (False without an accepted state)."""
+        through a triangle or an edge through an edge (False without an accepted state).
+
+        A short step needs only the listed pairs: with ``mu`` the largest nodal
+        displacement from the accepted state to ``x``, a pair crosses only if it
+        was within ``2 mu`` at the accepted state (its distance changes by at most
+        twice the largest displacement of its nodes), and such a pair is in the
+        lists (built at x_ref, `update`) when ``2 mu + 2 |acc - x_ref|_max <
+        delta + skin``.  Longer steps are checked on all pairs through the hash.
+        """
         acc = self.accepted
         if acc is None or acc.shape != x.shape or not np.all(np.isfinite(x)):
             return False
+        if self.xref is not None and self.xref.shape == x.shape and (
+                2.0 * max_displacement(x, acc) + 2.0 * max_displacement(acc, self.xref)
+                < self.delta + self.skin):
+            return bool(crossing.listed_crossing(acc, x, self.pairs, self.edge_pairs))
         return (crossing.first_crossing(acc, x, self.faces)[0] >= 0
                 or crossing.first_edge_crossing(acc, x, self.edges)[0] >= 0)
 
