@@ -545,3 +545,58 @@ def test_open_sink_base_with_contact_folds_without_intersection():
     penalty.gradient(x, m.contact.pairs, m.contact.k, m.contact.delta, g_nodes)
     assert np.abs(g - g_nodes).max() > 1e-3 * np.abs(g).max()  # the edge pairs push too
     assert np.abs(seen[0] - (m.loads - g)).max() <= 1e-12 * np.abs(g).max()
+
+
+def _stack(n, offset, thickness=0.02):
+    """The accordion stack of benchmarks/contact.py on an n x n sheet: its model and state."""
+    mesh = bh.triangulate(bh.patterns.flat_sheet("right", n))
+    m = bh.Model(bh.Scene(mesh, percent=0.0, terms=CONTACT, thickness=thickness))
+    v = mesh.vertices_3d
+    k = np.minimum((v[:, 0] / 0.25).astype(int), 3)
+    x = v.copy()
+    x[:, 0] = np.where(k % 2 == 0, v[:, 0] - k * 0.25, 0.25 - (v[:, 0] - k * 0.25))
+    x[:, 2] = k * 0.8 * thickness
+    if offset:
+        x[:, 1] += (k % 2) / (3.0 * n)
+    return m, m.from_pattern_units(x)
+
+
+@pytest.mark.parametrize("offset", [False, True])
+def test_edge_pairs_within_rounding_of_an_end_count_as_at_the_end(monkeypatch, offset):
+    """On a flat stack the edges that meet end node to end node have their exact closest points
+    at the ends (zero weight), but the rounding of the coordinates puts some 1e-17 inside.  The
+    rounding margin (`edges._off_ends`) drops those; without it (the margin patched out, the
+    kernels run as Python) the energy and gradient are the same to rounding, more pairs act,
+    and on a state perturbed far above rounding the margin changes nothing."""
+    m, x0 = _stack(12, offset)
+    c = m.contact
+    c.build(x0)
+    pairs, prm, k, delta = c.edge_pairs, c.edge_prm, c.k, c.delta
+    rng = np.random.default_rng(1)
+
+    def both(x):
+        g = np.zeros_like(x)
+        e = edges.energy(x, pairs, prm, k, delta)
+        edges.gradient(x, pairs, prm, k, delta, g)
+        d = np.empty(len(pairs))
+        edges.acting_distances(x, pairs, prm, d)
+        with monkeypatch.context() as mp:
+            mp.setattr(edges, "_off_ends", lambda x, p, i: True)
+            gf = np.zeros_like(x)
+            ef = edges.energy.py_func(x, pairs, prm, k, delta)
+            edges._add_gradient.py_func(x, pairs, prm, k, delta, gf, 1.0)
+            df = np.empty(len(pairs))
+            edges.acting_distances.py_func(x, pairs, prm, df)
+        return e, g, np.isfinite(d) & (d < delta), ef, gf, np.isfinite(df) & (df < delta)
+
+    e, g, on, ef, gf, onf = both(x0)
+    assert e > 0.0 and np.abs(g).max() > 0.0
+    assert onf.sum() > on.sum() and not (on & ~onf).any()  # the margin drops pairs, adds none
+    assert ef == pytest.approx(e, rel=1e-14)
+    assert np.abs(gf - g).max() <= 1e-13 * np.abs(g).max()
+    # 1e-6 delta of random motion: every pair's closest points are far above rounding
+    x1 = x0 + 1e-6 * delta * rng.uniform(-1.0, 1.0, size=x0.shape)
+    e, g, on, ef, gf, onf = both(x1)
+    assert np.array_equal(on, onf)
+    assert ef == pytest.approx(e, rel=1e-14)
+    assert np.abs(gf - g).max() <= 1e-13 * np.abs(g).max()

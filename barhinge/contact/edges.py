@@ -33,6 +33,21 @@ the penalty of the node-to-triangle term times two weights:
 
 The energy thus acts only where the closest points lie inside both edges.
 
+Rounding at the ends: a closest point closer than ``eta = ROUNDING eps L``
+(``eps`` the machine epsilon, L the largest coordinate of the pair's four nodes)
+to an end of its edge counts as that end, where the fades make the energy zero.
+Edges that meet end node to end node (the end nodes of two layers of a flat
+fold facing each other) have their exact closest points at the ends, but the
+rounding of the nodes' coordinates (a few units in the last place of L) puts
+them inside at random, 1e-17 of the edge from the end, and the pair went
+through the whole gradient for a weight psi of about 1e-32: on the aligned stack
+of benchmarks/contact.py these were 13,128 of the 21,439 pairs in contact.
+The cut moves E, its gradient and its Hessian to their values at a state at
+most eta from x (a closest point ``eta`` from an end is moved onto the end by
+moving the other edge by at most eta, at angle theta by ``eta sin theta``),
+i.e. within the rounding of the positions themselves; for a genuine
+contact near an end (``s |u| >> eta``) nothing changes.
+
 Closest points: Ericson, "Real-Time Collision Detection" (2005), sec. 5.1.9
 (the minimum of the convex quadratic ``D(s, t) = |r|^2``, ``r = x_a0 + s u -
 x_b0 - t v``, over the unit square).  A parameter strictly inside (0, 1) is
@@ -77,6 +92,10 @@ from numba import njit
 
 #: Mollifier threshold relative to |u_0|^2 |v_0|^2 (Li et al. 2020, mollified edge-edge barrier).
 MOLLIFIER = 1e-3
+#: A closest point within this many units in the last place of the pair's largest coordinate
+#: of an end of its edge counts as that end (module doc, "Rounding at the ends").
+ROUNDING = 16.0
+_ETA = ROUNDING * float(np.finfo(np.float64).eps)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
@@ -121,10 +140,11 @@ def _offset(x, pairs, i):
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def _interior(x, pairs, i):
-    """Whether the closest points of pair i lie strictly inside both edges (the only pairs the
-    energy acts on): the unclamped parameters ``s = (b f - c e) / den`` and ``t = (a f - b c)
-    / den`` of `closest` in (0, 1), tested on their numerators (no division, no square root:
-    most candidate pairs of a flat stack meet end node to end node and stop here)."""
+    """Whether the closest points of pair i lie strictly inside both edges (the energy acts on
+    no other pair; the callers then apply the rounding margin `_off_ends`): the unclamped
+    parameters ``s = (b f - c e) / den`` and ``t = (a f - b c) / den`` of `closest` in (0, 1),
+    tested on their numerators (no division, no square root: most candidate pairs of a flat
+    stack meet end node to end node and stop here)."""
     a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
     ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
     vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
@@ -140,6 +160,36 @@ def _interior(x, pairs, i):
     sn = bb * ff - cc * ee
     tn = aa * ff - bb * cc
     return 0.0 < sn < den and 0.0 < tn < den
+
+
+@njit(cache=True, inline="never", error_model="numpy", fastmath={"contract"})
+def _off_ends(x, pairs, i):
+    """Whether the closest points of pair i, which passed `_interior`, lie farther than ``eta =
+    ROUNDING eps L`` from every end of their edges (module doc, "Rounding at the ends"):
+    ``s |u| > eta`` is ``sn^2 a > eta^2 den^2``, ``(1 - s) |u| > eta`` is ``(den - sn)^2 a >
+    eta^2 den^2``, and the same for t.  Out of line and called after `_interior` (inlined into
+    the test of every pair, it made that test 2.5 times slower)."""
+    a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
+    ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
+    vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
+    wx, wy, wz = x[a0, 0] - x[b0, 0], x[a0, 1] - x[b0, 1], x[a0, 2] - x[b0, 2]
+    aa = ux * ux + uy * uy + uz * uz
+    ee = vx * vx + vy * vy + vz * vz
+    bb = ux * vx + uy * vy + uz * vz
+    cc = ux * wx + uy * wy + uz * wz
+    ff = vx * wx + vy * wy + vz * wz
+    den = aa * ee - bb * bb
+    sn = bb * ff - cc * ee
+    tn = aa * ff - bb * cc
+    scale = 0.0
+    for k in range(4):
+        for q in range(3):
+            scale = max(scale, abs(x[pairs[i, k], q]))
+    eta = _ETA * scale
+    lim = eta * eta * den * den
+    sm, tm = den - sn, den - tn
+    return (sn * sn * aa > lim and sm * sm * aa > lim and tn * tn * ee > lim
+            and tm * tm * ee > lim)
 
 
 #: Direction coefficients sigma_mk of the parameters s (m = 0) and t (m = 1) (module doc).
@@ -202,7 +252,7 @@ def acting_distances(x, pairs, prm, out):
     for i in range(pairs.shape[0]):
         r0, r1, r2, s, t, _, _, _, c = _offset(x, pairs, i)
         w = _mollifier(c, prm[i, 0])[0] * _fade(s, prm[i, 1])[0] * _fade(t, prm[i, 2])[0]
-        on = w > 0.0 and _interior(x, pairs, i)
+        on = w > 0.0 and _interior(x, pairs, i) and _off_ends(x, pairs, i)
         out[i] = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) if on else np.inf
 
 
@@ -212,7 +262,7 @@ def energy(x, pairs, prm, k, delta):
     total = 0.0
     d2max = delta * delta
     for i in range(pairs.shape[0]):
-        if not _interior(x, pairs, i):
+        if not (_interior(x, pairs, i) and _off_ends(x, pairs, i)):
             continue
         r0, r1, r2, s, t, _, _, _, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
@@ -307,7 +357,7 @@ def _add_gradient(x, pairs, prm, k, delta, out, sign):
     d2max = delta * delta
     fmax = 0.0
     for i in range(pairs.shape[0]):
-        if not _interior(x, pairs, i):
+        if not (_interior(x, pairs, i) and _off_ends(x, pairs, i)):
             continue
         r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
@@ -355,7 +405,7 @@ def hessian_values(x, pairs, prm, k, delta, vals):
     d2max = delta * delta
     for i in range(pairs.shape[0]):
         o144 = 144 * i
-        inside = _interior(x, pairs, i)
+        inside = _interior(x, pairs, i) and _off_ends(x, pairs, i)
         r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
         ps, dps, ddps = _fade(s, prm[i, 1])
