@@ -346,9 +346,10 @@ def test_default_path_with_contact_passes_over_an_attempt_that_converged_through
     assert res.info["winner"] is None
 
 
-def _edge_fd(x, prm, k, delta):
+def _edge_fd(x, prm, k, delta, length=np.inf):
     """Analytic gradient and Hessian of one edge pair (nodes 0..3) and their central differences,
-    Richardson-extrapolated over steps h and h / 2 (error O(h^4)) with a small h: near parallel
+    Richardson-extrapolated over steps h and h / 2 (error O(h^4)) with a small h, at most 1e-3
+    ``length`` (the distance over which the weights change): near parallel
     edges inside an end fade, the weight changes over lengths of sigma sin(angle), and a plain
     central difference of step 1e-5 was off by half the gradient."""
     pairs = np.array([[0, 1, 2, 3]])
@@ -374,7 +375,7 @@ def _edge_fd(x, prm, k, delta):
             hf[:, i] = (gp - gm).reshape(-1) / (2 * step)
         return gf, hf
 
-    step = 1e-7 * np.abs(x).max()
+    step = min(1e-7 * np.abs(x).max(), 1e-3 * length)
     (g1, h1), (g2, h2) = central(step), central(0.5 * step)
     return g.reshape(-1), (4 * g2 - g1) / 3, h, (4 * h2 - h1) / 3
 
@@ -408,7 +409,13 @@ def test_edge_penalty_gradient_and_hessian_match_finite_differences_in_every_reg
         delta = 0.4
         prm = np.empty((1, 3))
         edges.rest_params(x + 0.05 * rng.normal(size=(4, 3)), pairs, delta, prm)
-        g, gf, h, hf = _edge_fd(x, prm, 2.0, delta)
+        # the motion that brings a closest point to a fade's kink (its dead zone's edge or
+        # the fade's end), |u| sin(angle) times its parameter's distance from there
+        s, t = edges.closest(x, 0, 1, 2, 3)[:2]
+        kinks = [0.5 * prm[0, 1], prm[0, 1], 1 - prm[0, 1], 1 - 0.5 * prm[0, 1]]
+        near = min(np.abs(np.subtract(s, kinks)).min(), np.abs(np.subtract(t, [
+            0.5 * prm[0, 2], prm[0, 2], 1 - prm[0, 2], 1 - 0.5 * prm[0, 2]])).min())
+        g, gf, h, hf = _edge_fd(x, prm, 2.0, delta, np.linalg.norm(u) * np.sin(ang) * near)
         assert np.array_equal(h, h.T)
         m, ps, pt = _weights(x, prm)
         if m * ps * pt == 0.0:
@@ -562,41 +569,38 @@ def _stack(n, offset, thickness=0.02):
 
 
 @pytest.mark.parametrize("offset", [False, True])
-def test_edge_pairs_within_rounding_of_an_end_count_as_at_the_end(monkeypatch, offset):
-    """On a flat stack the edges that meet end node to end node have their exact closest points
-    at the ends (zero weight), but the rounding of the coordinates puts some 1e-17 inside.  The
-    rounding margin (`edges._off_ends`) drops those; without it (the margin patched out, the
-    kernels run as Python) the energy and gradient are the same to rounding, more pairs act,
-    and on a state perturbed far above rounding the margin changes nothing."""
+def test_edge_pairs_the_first_test_drops_have_zero_weight_on_perturbed_stacks(offset):
+    """The first test of every edge pair (`edges._interior`, on the closest-point parameters'
+    numerators) drops only pairs the energy does not act on: on the flat stacks of
+    benchmarks/contact.py, every node moved by up to skin / 2 (the list's rebuild bound), the
+    weight m(c) psi(s) psi(t) of every dropped pair within delta is zero at its clamped closest
+    points (`edges.closest`), and the kernel's energy is the sum over the pairs of that weight
+    times 1/2 k (delta - d)^2 (closed form).  Not vacuous: it drops most pairs, the
+    motion moves many end-to-end pairs' closest points inside both edges (dead zones), and
+    many pairs act."""
     m, x0 = _stack(12, offset)
     c = m.contact
     c.build(x0)
     pairs, prm, k, delta = c.edge_pairs, c.edge_prm, c.k, c.delta
     rng = np.random.default_rng(1)
-
-    def both(x):
-        g = np.zeros_like(x)
-        e = edges.energy(x, pairs, prm, k, delta)
-        edges.gradient(x, pairs, prm, k, delta, g)
-        d = np.empty(len(pairs))
-        edges.acting_distances(x, pairs, prm, d)
-        with monkeypatch.context() as mp:
-            mp.setattr(edges, "_off_ends", lambda x, p, i: True)
-            gf = np.zeros_like(x)
-            ef = edges.energy.py_func(x, pairs, prm, k, delta)
-            edges._add_gradient.py_func(x, pairs, prm, k, delta, gf, 1.0)
-            df = np.empty(len(pairs))
-            edges.acting_distances.py_func(x, pairs, prm, df)
-        return e, g, np.isfinite(d) & (d < delta), ef, gf, np.isfinite(df) & (df < delta)
-
-    e, g, on, ef, gf, onf = both(x0)
-    assert e > 0.0 and np.abs(g).max() > 0.0
-    assert onf.sum() > on.sum() and not (on & ~onf).any()  # the margin drops pairs, adds none
-    assert ef == pytest.approx(e, rel=1e-14)
-    assert np.abs(gf - g).max() <= 1e-13 * np.abs(g).max()
-    # 1e-6 delta of random motion: every pair's closest points are far above rounding
-    x1 = x0 + 1e-6 * delta * rng.uniform(-1.0, 1.0, size=x0.shape)
-    e, g, on, ef, gf, onf = both(x1)
-    assert np.array_equal(on, onf)
-    assert ef == pytest.approx(e, rel=1e-14)
-    assert np.abs(gf - g).max() <= 1e-13 * np.abs(g).max()
+    n_dead = n_on = 0
+    for _ in range(4):
+        step = rng.normal(size=x0.shape)
+        step *= 0.5 * c.skin * rng.uniform(0.0, 1.0, (len(x0), 1)) / np.linalg.norm(
+            step, axis=1, keepdims=True)
+        x = x0 + step
+        ref = 0.0
+        for i, (a0, a1, b0, b1) in enumerate(pairs):
+            s, t, _, _, _, cc = edges.closest(x, a0, a1, b0, b1)
+            d = np.linalg.norm((1 - s) * x[a0] + s * x[a1] - (1 - t) * x[b0] - t * x[b1])
+            w = (edges._mollifier(cc, prm[i, 0])[0] * edges._fade(s, prm[i, 1])[0]
+                 * edges._fade(t, prm[i, 2])[0])
+            kept = edges._interior(x, pairs, prm, i)
+            if d < delta and not kept:
+                assert w == 0.0, (i, s, t)
+                n_dead += 0.0 < s < 1.0 and 0.0 < t < 1.0
+            if d < delta and w > 0.0:
+                ref += w * 0.5 * k * (delta - d) ** 2
+                n_on += 1
+        assert edges.energy(x, pairs, prm, k, delta) == pytest.approx(ref, rel=1e-12)
+    assert n_on > 100 and n_dead > 100

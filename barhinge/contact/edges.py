@@ -21,32 +21,36 @@ the penalty of the node-to-triangle term times two weights:
   edges, whose closest points are not unique (the distance's Hessian grows as
   1 / c there).  Two parallel edges are held apart through their end nodes by
   the node-to-triangle term.
-* end fades ``psi(s) = q^2 (3 - 2 q)`` with ``q = s / sigma`` (and ``(1 - s) /
-  sigma`` at the other end), 1 between, 0 at s = 0 and 1; width ``sigma =
-  min(1/2, delta / |u_0|)``, one contact distance along the rest edge.  Where
-  a closest point is an end node of an edge, the distance is one from that node
-  to the other edge, which the node-to-triangle term already counts against
-  both triangles of that edge; without the fade that contact would be counted
-  twice more (the diagonal crease at 100 %, whose wing nodes face each other,
-  would stop at another gap).  The fades are C1 (psi and psi' vanish at the
-  ends), so E is C1 across the region where a parameter reaches an end.
+* end fades: ``psi(s) = 0`` for s <= sigma / 2 (the dead zone), ``psi(s) =
+  q^2 (3 - 2 q)`` with ``q = (s - sigma / 2) / (sigma / 2)`` up to s = sigma, 1
+  between, and the same in ``1 - s`` at the other end; width ``sigma = min(1/2,
+  delta / |u_0|)``, one contact distance along the rest edge.  Where a closest
+  point is an end node of an edge, the distance is one from that node to the
+  other edge, which the node-to-triangle term already counts against both
+  triangles of that edge; without the fade that contact would be counted twice
+  more (the diagonal crease at 100 %, whose wing nodes face each other, would
+  stop at another gap).  The fades are C1 (psi and psi' vanish at the dead
+  zone's edge), so E is C1 across the region where a parameter nears an end.
 
-The energy thus acts only where the closest points lie inside both edges.
-
-Rounding at the ends: a closest point closer than ``eta = ROUNDING eps L``
-(``eps`` the machine epsilon, L the largest coordinate of the pair's four nodes)
-to an end of its edge counts as that end, where the fades make the energy zero.
-Edges that meet end node to end node (the end nodes of two layers of a flat
-fold facing each other) have their exact closest points at the ends, but the
-rounding of the nodes' coordinates (a few units in the last place of L) puts
-them inside at random, 1e-17 of the edge from the end, and the pair went
-through the whole gradient for a weight psi of about 1e-32: on the aligned stack
-of benchmarks/contact.py these were 13,128 of the 21,439 pairs in contact.
-The cut moves E, its gradient and its Hessian to their values at a state at
-most eta from x (a closest point ``eta`` from an end is moved onto the end by
-moving the other edge by at most eta, at angle theta by ``eta sin theta``),
-i.e. within the rounding of the positions themselves; for a genuine
-contact near an end (``s |u| >> eta``) nothing changes.
+The energy thus acts only where the closest points lie farther than sigma / 2
+inside both edges.  Why the dead zone: the edges of two layers of a flat fold
+that meet end node to end node have their closest points at the ends, and the
+smallest motion moves them inside (by the nodes' relative lateral motion over
+sin theta); with a fade that rose from the end itself, every such pair then
+went through the whole gradient (its weights' Jacobian) for a weight of 1e-16:
+on the aligned stack of benchmarks/contact.py, one explicit step after the
+flat state, 14,668 pairs acted, of which 7,300 have both closest points more
+than sigma / 2 inside their edges.  With the dead zone the first test of every
+pair (`_interior`, on the parameters' numerators) drops the others at the cost
+of four comparisons, and exactly: the energy, its gradient and its Hessian are
+zero there.  What the dead zone leaves out is the node-to-triangle term's: a
+closest point within sigma / 2 (half a contact distance along the edge) of an
+end node puts that node within ``sqrt(d^2 + delta^2 / 4)`` of the other edge,
+below delta once ``d < 0.87 delta``.  The same pairs cannot be left out of the
+neighbour list instead: within the list's skin every node moves by up to
+skin / 2, which moves a closest point along an edge at angle theta to the other
+by up to ``skin / sin theta`` (delta / 2 at the default skin and theta = 90
+degrees), as far as the dead zone is wide.
 
 Closest points: Ericson, "Real-Time Collision Detection" (2005), sec. 5.1.9
 (the minimum of the convex quadratic ``D(s, t) = |r|^2``, ``r = x_a0 + s u -
@@ -92,10 +96,6 @@ from numba import njit
 
 #: Mollifier threshold relative to |u_0|^2 |v_0|^2 (Li et al. 2020, mollified edge-edge barrier).
 MOLLIFIER = 1e-3
-#: A closest point within this many units in the last place of the pair's largest coordinate
-#: of an end of its edge counts as that end (module doc, "Rounding at the ends").
-ROUNDING = 16.0
-_ETA = ROUNDING * float(np.finfo(np.float64).eps)
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
@@ -139,12 +139,10 @@ def _offset(x, pairs, i):
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
-def _interior(x, pairs, i):
-    """Whether the closest points of pair i lie strictly inside both edges (the energy acts on
-    no other pair; the callers then apply the rounding margin `_off_ends`): the unclamped
-    parameters ``s = (b f - c e) / den`` and ``t = (a f - b c) / den`` of `closest` in (0, 1),
-    tested on their numerators (no division, no square root: most candidate pairs of a flat
-    stack meet end node to end node and stop here)."""
+def _numerators(x, pairs, i):
+    """Gram entries ``a = u . u``, ``e = v . v``, ``den = a e - (u . v)^2`` of pair i and the
+    numerators ``sn = b f - c e``, ``tn = a f - b c`` of its unclamped closest-point parameters
+    ``s = sn / den``, ``t = tn / den`` (`closest`)."""
     a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
     ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
     vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
@@ -154,42 +152,34 @@ def _interior(x, pairs, i):
     bb = ux * vx + uy * vy + uz * vz
     cc = ux * wx + uy * wy + uz * wz
     ff = vx * wx + vy * wy + vz * wz
-    den = aa * ee - bb * bb
-    if not den > 1e-14 * aa * ee:
-        return False
-    sn = bb * ff - cc * ee
-    tn = aa * ff - bb * cc
-    return 0.0 < sn < den and 0.0 < tn < den
+    return aa, ee, aa * ee - bb * bb, bb * ff - cc * ee, aa * ff - bb * cc
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _crossing(x, pairs, i):
+    """Whether the closest points of pair i lie strictly inside both edges, tested on the
+    parameters' numerators (no division, no square root: most candidate pairs of a flat stack
+    meet end node to end node and stop here)."""
+    aa, ee, den, sn, tn = _numerators(x, pairs, i)
+    return den > 1e-14 * aa * ee and 0.0 < sn < den and 0.0 < tn < den
 
 
 @njit(cache=True, inline="never", error_model="numpy", fastmath={"contract"})
-def _off_ends(x, pairs, i):
-    """Whether the closest points of pair i, which passed `_interior`, lie farther than ``eta =
-    ROUNDING eps L`` from every end of their edges (module doc, "Rounding at the ends"):
-    ``s |u| > eta`` is ``sn^2 a > eta^2 den^2``, ``(1 - s) |u| > eta`` is ``(den - sn)^2 a >
-    eta^2 den^2``, and the same for t.  Out of line and called after `_interior` (inlined into
-    the test of every pair, it made that test 2.5 times slower)."""
-    a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
-    ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
-    vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
-    wx, wy, wz = x[a0, 0] - x[b0, 0], x[a0, 1] - x[b0, 1], x[a0, 2] - x[b0, 2]
-    aa = ux * ux + uy * uy + uz * uz
-    ee = vx * vx + vy * vy + vz * vz
-    bb = ux * vx + uy * vy + uz * vz
-    cc = ux * wx + uy * wy + uz * wz
-    ff = vx * wx + vy * wy + vz * wz
-    den = aa * ee - bb * bb
-    sn = bb * ff - cc * ee
-    tn = aa * ff - bb * cc
-    scale = 0.0
-    for k in range(4):
-        for q in range(3):
-            scale = max(scale, abs(x[pairs[i, k], q]))
-    eta = _ETA * scale
-    lim = eta * eta * den * den
-    sm, tm = den - sn, den - tn
-    return (sn * sn * aa > lim and sm * sm * aa > lim and tn * tn * ee > lim
-            and tm * tm * ee > lim)
+def _out_of_dead_zones(x, pairs, prm, i):
+    """For a pair that passed `_crossing`: whether its parameters s and t lie in (sigma_a / 2,
+    1 - sigma_a / 2) and (sigma_b / 2, 1 - sigma_b / 2), out of the fades' dead zones.  Out of
+    line: inlined into the test of every pair, it made that test 2.5 times slower."""
+    _, _, den, sn, tn = _numerators(x, pairs, i)
+    ha = 0.5 * prm[i, 1] * den
+    hb = 0.5 * prm[i, 2] * den
+    return ha < sn < den - ha and hb < tn < den - hb
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _interior(x, pairs, prm, i):
+    """Whether the energy acts on pair i at all: its closest points inside both edges and out of
+    the fades' dead zones (module doc)."""
+    return _crossing(x, pairs, i) and _out_of_dead_zones(x, pairs, prm, i)
 
 
 #: Direction coefficients sigma_mk of the parameters s (m = 0) and t (m = 1) (module doc).
@@ -207,15 +197,17 @@ def _mollifier(c, eps):
 
 @njit(cache=True, inline="always")
 def _fade(s, sig):
-    """psi(s), psi'(s), psi''(s): the end fade of one edge (module doc), width ``sig``."""
-    if s <= 0.0 or s >= 1.0:
+    """psi(s), psi'(s), psi''(s): the end fade of one edge (module doc), width ``sig``, zero
+    within ``sig / 2`` of either end."""
+    h = 0.5 * sig
+    if s <= h or s >= 1.0 - h:
         return 0.0, 0.0, 0.0
     if s < sig:
-        q = s / sig
-        return q * q * (3.0 - 2.0 * q), 6.0 * q * (1.0 - q) / sig, (6.0 - 12.0 * q) / (sig * sig)
+        q = (s - h) / h
+        return q * q * (3.0 - 2.0 * q), 6.0 * q * (1.0 - q) / h, (6.0 - 12.0 * q) / (h * h)
     if s > 1.0 - sig:
-        q = (1.0 - s) / sig
-        return q * q * (3.0 - 2.0 * q), -6.0 * q * (1.0 - q) / sig, (6.0 - 12.0 * q) / (sig * sig)
+        q = (1.0 - h - s) / h
+        return q * q * (3.0 - 2.0 * q), -6.0 * q * (1.0 - q) / h, (6.0 - 12.0 * q) / (h * h)
     return 1.0, 0.0, 0.0
 
 
@@ -252,7 +244,7 @@ def acting_distances(x, pairs, prm, out):
     for i in range(pairs.shape[0]):
         r0, r1, r2, s, t, _, _, _, c = _offset(x, pairs, i)
         w = _mollifier(c, prm[i, 0])[0] * _fade(s, prm[i, 1])[0] * _fade(t, prm[i, 2])[0]
-        on = w > 0.0 and _interior(x, pairs, i) and _off_ends(x, pairs, i)
+        on = w > 0.0 and _interior(x, pairs, prm, i)
         out[i] = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2) if on else np.inf
 
 
@@ -262,7 +254,7 @@ def energy(x, pairs, prm, k, delta):
     total = 0.0
     d2max = delta * delta
     for i in range(pairs.shape[0]):
-        if not (_interior(x, pairs, i) and _off_ends(x, pairs, i)):
+        if not _interior(x, pairs, prm, i):
             continue
         r0, r1, r2, s, t, _, _, _, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
@@ -357,7 +349,7 @@ def _add_gradient(x, pairs, prm, k, delta, out, sign):
     d2max = delta * delta
     fmax = 0.0
     for i in range(pairs.shape[0]):
-        if not (_interior(x, pairs, i) and _off_ends(x, pairs, i)):
+        if not _interior(x, pairs, prm, i):
             continue
         r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
@@ -405,7 +397,7 @@ def hessian_values(x, pairs, prm, k, delta, vals):
     d2max = delta * delta
     for i in range(pairs.shape[0]):
         o144 = 144 * i
-        inside = _interior(x, pairs, i) and _off_ends(x, pairs, i)
+        inside = _interior(x, pairs, prm, i)
         r0, r1, r2, s, t, aa, ee, bb, c = _offset(x, pairs, i)
         dd = r0 * r0 + r1 * r1 + r2 * r2
         ps, dps, ddps = _fade(s, prm[i, 1])
