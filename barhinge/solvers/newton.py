@@ -29,14 +29,39 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
   quadratic steps for cheaper linear ones.
 * **Convergence**: the relative residual (largest nodal out-of-balance force over
   the scene's force scale, :class:`~barhinge.solvers.linear.StaticProblem`) below
-  ``tol`` (default 1e-10) at ``t = 1``; intermediate steps stop at ``step_tol``.
-* **Continuation**: the first step tries the whole way (``first_step``); a
+  ``tol`` (default 1e-10) at ``t = 1``; intermediate steps stop at ``step_tol``
+  (default 1e-2, `STEP_TOL`).  An intermediate state only starts the next
+  stage, whose secant predictor has a relative residual of 0.4 to 10 on the
+  large sheets measured, so resolving it further buys nothing; on those
+  sheets the corrector's last decades cost many iterations (soft modes with
+  eigenvalues 1e-7 of the stiffest make Newton's quadratic range narrow:
+  the residual falls from 1e-2 to 1e-6 in 6 to 10 iterations, not 3), and a
+  stage that creeps through them can spend its ``max_iter`` and be halved.
+  Measured, iterations with ``step_tol`` 1e-6 / 1e-2 (issue 17;
+  deterministic): the 51 x 51 box pleat at 60 % 72 / 49 (first step 1/4),
+  huffmanWaterbomb 60 % 202 / 180, BoxPleatTessellation 25 % 343 / 40
+  (another stable equilibrium, energy 12.840 against 12.830: that sheet is
+  multistable and the tight path snapped at t = 0.86); the equilibria of the
+  speed_vs_error scenes (flapping bird, Miura 10 x 10, Huffman's waterbomb,
+  box pleat, all at 60 %) are the same to 1e-8 rad in every fold angle for
+  ``step_tol`` from 3e-3 to 3e-2, while 1e-1 takes Huffman's waterbomb to
+  another one (in 530 iterations).
+* **Continuation**: the first step tries the whole way on meshes of fewer
+  than 1,000 nodes and a quarter of it on larger ones (``first_step``,
+  `default_first_step`); a
   corrector that does not converge in ``max_iter`` iterations is rejected and
   the step halved; a step that converged in at most ``fast_iter`` iterations
   doubles the next one.  A secant predictor extrapolates from the last two
   converged states.  Below ``min_step`` the solver raises
   :class:`~barhinge.errors.SolverDidNotConvergeError` with the fold percent it
   reached and its residual.
+* **History**: every entry of ``StaticSolution.history`` (and every
+  callback's ``info``) also says how the step to that iterate was taken:
+  ``shift`` (the ``tau`` of its factorisation; 0 on a definite tangent, -1
+  for a chord step), ``alpha`` (the accepted line-search factor, above 1
+  where an indefinite step was stretched) and ``capped`` (whether the step
+  was cut to ``max_step``); 0, 0 and False before the first step of each
+  corrector and after an escape (below).
 
 The flat sheet
 --------------
@@ -121,6 +146,28 @@ class StaticSolution:
     solver: str = "newton"
 
 
+#: Residual at which an intermediate continuation stage is accepted (module doc, Continuation).
+STEP_TOL = 1e-2
+
+#: Nodes from which the default first continuation step is a quarter (`default_first_step`).
+QUARTER_FROM = 1000
+
+
+def default_first_step(model) -> float:
+    """Default first continuation step of `solve`: 1 below `QUARTER_FROM` nodes, else 1/4.
+
+    On a large sheet the whole step lands far from equilibrium and its
+    corrector spends its ``max_iter`` iterations before the step is halved
+    (the 51 x 51 box pleat at 60 %, 2,704 nodes: 41 of 91 iterations; with
+    quarter steps 49 in all, the same equilibrium to 1e-10 rad).  Below
+    1,000 nodes the whole step stays: Huffman's waterbomb tessellation at
+    60 % (440 nodes) ends in another equilibrium from quarter steps
+    (fold angles 0.55 rad apart), and the speed_vs_error study measures
+    Newton's default against its whole-step reference.
+    """
+    return 1.0 if int(model.n_nodes) < QUARTER_FROM else 0.25
+
+
 def _radius(x: np.ndarray) -> float:
     """Largest distance of a node from the centroid (1 for a single point)."""
     r = float(np.max(np.linalg.norm(x - x.mean(axis=0), axis=1)))
@@ -197,10 +244,12 @@ class _Newton:
         self.iterations = 0
         self.factorizations = 0
         self.history = []
+        #: how the step that led to the latest iterate was taken (history, module doc)
+        self.last_step = dict(shift=0.0, alpha=0.0, capped=False)
 
     def _record(self, x, rel, energy):
         info = dict(t=self.prob.t, iteration=self.iterations, residual=rel, energy=energy,
-                    time=self.clock.elapsed())
+                    time=self.clock.elapsed(), **self.last_step)
         self.history.append(info)
         self.clock.call(self.callback, x, dict(info, solver="newton"))
 
@@ -237,6 +286,7 @@ class _Newton:
         prob = self.prob
         free = prob.free
         escapes = 0
+        self.last_step = dict(shift=0.0, alpha=0.0, capped=False)
         definite = None
         lu, rel_prev, full_step = None, np.inf, False
         for it in range(max_iter + 1):
@@ -259,6 +309,7 @@ class _Newton:
                         x = moved
                         prob.accept(x)
                         definite = None
+                        self.last_step = dict(shift=0.0, alpha=0.0, capped=False)
                         continue
                 return x, True, it, rel
             if it == max_iter:
@@ -300,6 +351,8 @@ class _Newton:
                     et = e_next
                 xt = x + alpha * d
             moved = alpha * float(np.max(np.linalg.norm(d, axis=1)))
+            self.last_step = dict(shift=self.tau if not reuse else -1.0, alpha=alpha,
+                                  capped=longest > self.cap)
             full_step = alpha == 1.0 and longest <= self.cap
             x = xt
             prob.accept(x)
@@ -374,8 +427,8 @@ def _stall_cause(prob: StaticProblem, x: np.ndarray, model, floor: float, target
     )
 
 
-def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 40,
-          first_step: float = 1.0, min_step: float = 1e-4, fast_iter: int = 8,
+def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: int = 40,
+          first_step: float | None = None, min_step: float = 1e-4, fast_iter: int = 8,
           max_step: float = 0.25, x_init=None, auto_supports: bool = True,
           callback=None, chord: float = 0.1) -> StaticSolution:
     """Newton continuation to the static equilibrium of a model (module doc).
@@ -388,11 +441,13 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
     tol : float
         Relative residual at the target (default 1e-10).
     step_tol : float
-        Relative residual accepted at intermediate continuation steps.
+        Relative residual accepted at intermediate continuation steps
+        (default `STEP_TOL`, module doc).
     max_iter : int
         Newton iterations allowed per continuation step before it is cut back.
-    first_step : float
-        First continuation increment of ``t`` (1: try the target at once).
+    first_step : float, optional
+        First continuation increment of ``t`` (1: try the target at once);
+        default `default_first_step` (1 below `QUARTER_FROM` nodes, else 1/4).
     min_step : float
         Smallest increment of ``t`` before giving up.
     fast_iter : int
@@ -423,6 +478,8 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
     tol = options.real("newton", "tol", tol, 0.0, open_low=True)
     step_tol = options.real("newton", "step_tol", step_tol, 0.0, open_low=True)
     max_iter = options.integer("newton", "max_iter", max_iter, 1)
+    if first_step is None:
+        first_step = default_first_step(model)
     first_step = options.real("newton", "first_step", first_step, 0.0, 1.0, open_low=True)
     min_step = options.real("newton", "min_step", min_step, 0.0, 1.0, open_low=True)
     fast_iter = options.integer("newton", "fast_iter", fast_iter, 0)
