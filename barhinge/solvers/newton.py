@@ -149,6 +149,9 @@ class StaticSolution:
 #: Residual at which an intermediate continuation stage is accepted (module doc, Continuation).
 STEP_TOL = 1e-2
 
+#: Residual to which `solve` polishes the last accepted stage when a stage fails (`_polish`).
+POLISH_TOL = 1e-6
+
 #: Nodes from which the default first continuation step is a quarter (`default_first_step`).
 QUARTER_FROM = 1000
 
@@ -365,6 +368,41 @@ class _Newton:
         return x, False, max_iter, rel
 
 
+def _polish(run: _Newton, path: list, max_iter: int) -> bool:
+    """Make the newest state of ``path`` an equilibrium within `POLISH_TOL`; whether any was dropped.
+
+    ``path`` holds ``(t, x, branches, residual)`` of the states accepted since
+    the last one within `POLISH_TOL`, oldest first (that one first).
+    Intermediate stages are accepted at ``step_tol`` (module doc), and near a
+    limit point a stage just past it can be accepted at a residual of that
+    order although no equilibrium is there; a step halved from such a state
+    would search the wrong side of the limit.  So when a stage fails, the
+    newest state is polished to `POLISH_TOL` at its ``t``, and dropped
+    (then the one before it is) when the polish does not converge.  On return
+    the model's branches and supports are those of ``path[-1]``; after a
+    drop, `solve` accepts its later stages within `POLISH_TOL` only, as it
+    did before ``step_tol`` was loosened, so the halving of the step closes
+    in on the limit point from equilibria.
+    """
+    prob = run.prob
+    dropped = False
+    while True:
+        t, x, branch, rel = path[-1]
+        prob.set_t(t)
+        prob.restore(branch)
+        prob.refresh_supports(x)
+        if rel <= POLISH_TOL or len(path) == 1:
+            return dropped
+        xs, ok, _, rel_s = run.correct(x, POLISH_TOL, max_iter)
+        run.floor = None
+        if ok:
+            path[:] = [(t, xs, prob.branch(), rel_s)]
+            prob.refresh_supports(xs)
+            return dropped
+        path.pop()
+        dropped = True
+
+
 def _stall_cause(prob: StaticProblem, x: np.ndarray, model, floor: float, target: float,
                  percent: float):
     """Why a corrector's steps vanished at ``x``: ``(fatal, cause)``, the cause a sentence.
@@ -515,6 +553,9 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: in
             t_done, dt = 0.0, float(first_step)
         branch = prob.branch()  # hinge branches of the last converged state
         x_prev, t_prev = None, None
+        # the states accepted since (and including) the last one within POLISH_TOL, where a
+        # stage that fails polishes or drops (`_polish`)
+        path = [(t_done, x, branch, rel)]
         while t_done < 1.0:
             t_new = min(1.0, t_done + dt)
             if 1.0 - t_new < 1e-12:
@@ -548,10 +589,17 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: in
                 steps += 1
                 branch = prob.branch()
                 prob.refresh_supports(x)
+                path = path + [(t_done, x, branch, rel)] if rel > POLISH_TOL else [(t_done, x, branch, rel)]
                 if its <= fast_iter:
                     dt *= 2.0
             else:
                 prob.restore(branch)  # back to the last converged state's branches
+                if path[-1][3] > POLISH_TOL:
+                    if _polish(run, path, max_iter):
+                        x_prev, t_prev = (path[-2][1], path[-2][0]) if len(path) > 1 else (None, None)
+                        # a limit point lies ahead: follow it with tight stages from here
+                        step_tol = min(step_tol, POLISH_TOL)
+                    t_done, x, branch, rel = path[-1]
                 dt *= 0.5
                 if dt < min_step:
                     prob.set_t(t_done)
