@@ -212,6 +212,10 @@ def test_newton_folds_a_51x51_box_pleat_from_flat():
     pattern = bh.load(data_dir() / "patterns" / "origami-simulator" / "assets" / "Pleating" / "BoxPleatPyramid.fold")
     result = bh.fold(bh.Scene(bh.triangulate(pattern), percent=0.6), solver="newton")
     assert result.converged and result.info["residual"] <= 1e-10
+    # 2,704 nodes: quarter first step, stages accepted at 1e-2; the whole first step with
+    # stages at 1e-6 took 91 iterations (41 of them in the rejected whole step)
+    assert result.history["t"][1] == 0.25
+    assert result.steps <= 60
 
 
 def test_lowest_mode_is_reproducible_call_to_call():
@@ -230,3 +234,30 @@ def test_lowest_mode_is_reproducible_call_to_call():
     # and it is the lowest eigenpair (dense reference)
     w, _ = np.linalg.eigh(k.toarray())
     assert abs(l1 - w[0]) <= 1e-9 * abs(w).max()
+
+
+def test_loose_intermediate_stages_reach_the_same_equilibrium_in_fewer_iterations():
+    """Stages accepted at step_tol = 1e-2 only start the next stage: same end state, less work.
+
+    Huffman's waterbomb tessellation at 60 % (440 nodes, indefinite tangents
+    on the way): 202 iterations with the former 1e-6.
+    """
+    path = data_dir() / "patterns" / "origami-simulator" / "assets" / "Tessellations" / "huffmanWaterbomb.svg"
+    mesh = bh.triangulate(bh.load(path))
+    tight = newton.solve(bh.Model(bh.Scene(mesh, percent=0.6)), step_tol=1e-6)
+    model = bh.Model(bh.Scene(mesh, percent=0.6))
+    loose = newton.solve(model)
+    assert newton.STEP_TOL == 1e-2 and loose.residual <= 1e-10 and tight.residual <= 1e-10
+    assert loose.iterations < tight.iterations
+    size = pattern_size(bh.Scene(mesh, percent=0.6))
+    np.testing.assert_allclose(rigid_align(loose.x, tight.x), tight.x, atol=1e-8 * size)
+    # every iterate says how its step was taken: shifted (indefinite), chord and plain steps
+    # all occur; a stage's first iterate has taken no step
+    shifts = np.array([h["shift"] for h in loose.history])
+    assert (shifts > 0).any() and (shifts == -1.0).any() and (shifts == 0.0).any()
+    firsts = [h for h, prev in zip(loose.history[1:], loose.history) if h["t"] != prev["t"]]
+    assert firsts and all(h["alpha"] == 0.0 and not h["capped"] for h in firsts)
+    # backtracking on a definite tangent never lengthens a step; only shifted steps are stretched
+    alpha = np.array([h["alpha"] for h in loose.history])
+    assert (alpha[shifts == 0.0] <= 1.0).all() and (alpha >= 0.0).all()
+    assert (shifts[alpha > 1.0] > 0.0).all()
