@@ -12,7 +12,10 @@ requested percent:
    flapping bird at 60 %, Miura 10x10 at 90 %, the simple bases at 100 %).
    The first step is the whole way on meshes of fewer than
    :data:`LARGE_MESH` nodes and a quarter of it on larger ones
-   (:func:`first_step`).
+   (:func:`first_step`); intermediate stages are accepted at a relative
+   residual of 1e-2 (`barhinge.solvers.newton.STEP_TOL`: BoxPleatTessellation
+   at 25 %, 5,776 nodes, in 40 iterations instead of 343, the 51 x 51 box
+   pleat at 60 % in 49 instead of 72).
 2. ``relax+newton``: kinetic dynamic relaxation at the target percent from the
    flat sheet (robust far from equilibrium, no factorisation), finished by
    Newton once the residual is below ``1e-3`` (`barhinge.solvers.relax.solve`
