@@ -50,8 +50,12 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
   than 1,000 nodes and a quarter of it on larger ones (``first_step``,
   `default_first_step`); a
   corrector that does not converge in ``max_iter`` iterations is rejected and
-  the step halved; a step that converged in at most ``fast_iter`` iterations
-  doubles the next one.  A secant predictor extrapolates from the last two
+  the step halved; a step that converged within 1e-6 (`POLISH_TOL`) in at
+  most ``fast_iter`` iterations doubles the next one.  A stage accepted
+  loosely does not: its count to 1e-2 says little of how hard it was (on
+  polygami.svg at 25 %, 2,056 nodes, the first quarter reached 1e-2 in 8
+  iterations, the doubled step then took 36 and the next one failed: 169
+  iterations in all, 138 without the doubling; the box pleat 49 / 46).  A secant predictor extrapolates from the last two
   converged states.  Below ``min_step`` the solver raises
   :class:`~barhinge.errors.SolverDidNotConvergeError` with the fold percent it
   reached and its residual.
@@ -567,14 +571,15 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: in
             x_pred = prob.apply_prescribed(x_pred)
             final = t_new == 1.0
             stall = None
-            xs, ok, its, rel_s = run.correct(x_pred, tol if final else step_tol, max_iter)
+            stage_tol = tol if final else step_tol
+            xs, ok, its, rel_s = run.correct(x_pred, stage_tol, max_iter)
             if not ok and run.floor is not None and prob.refresh_supports(xs):
                 # the automatic supports chosen at the last converged state went
                 # degenerate over this large step (a folded wing turned a held
                 # component into one a rigid motion no longer moves): re-chosen
                 # at the stalled state, they release the deformation they held
                 run.floor = None
-                xs, ok, its, rel_s = run.correct(xs, tol if final else step_tol, max_iter)
+                xs, ok, its, rel_s = run.correct(xs, stage_tol, max_iter)
             if not ok and run.floor is not None:
                 fatal, stall = _stall_cause(
                     prob, xs, model, run.floor, tol if final else step_tol,
@@ -590,7 +595,9 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: in
                 branch = prob.branch()
                 prob.refresh_supports(x)
                 path = path + [(t_done, x, branch, rel)] if rel > POLISH_TOL else [(t_done, x, branch, rel)]
-                if its <= fast_iter:
+                # iterations to a loose tolerance say little of how hard the stage was
+                # (module doc, Continuation): only a stage resolved within POLISH_TOL doubles
+                if its <= fast_iter and rel <= POLISH_TOL:
                     dt *= 2.0
             else:
                 prob.restore(branch)  # back to the last converged state's branches
