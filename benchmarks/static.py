@@ -22,8 +22,9 @@ time, printed with ">").
 the relaxed state (``newton_below=1e-3``).  ``newton-big`` is Newton with a
 step cap of one sheet radius instead of the default quarter.
 
-After the table, Newton's run on the box pleat is split by where its time
-goes (assembly of the gradient and free-DOF Hessian, symbolic analysis,
+After the table, Newton's run on the box pleat is counted (iterations,
+factorisations, continuation steps, shifted steps on an indefinite tangent,
+chord steps) and split by where its time goes (assembly of the gradient and free-DOF Hessian, symbolic analysis,
 numeric factorisations including the failed tries of the shift search,
 solves, energy evaluations of the line search, the rest), which is what
 limits the 3 s goal.
@@ -190,6 +191,9 @@ def main(argv=None):
         print(f"\nNewton on the box pleat at {PERCENT:.0%}: {total:.2f} s ({verdict} the "
               f"{BOX_PLEAT_GOAL_S:g} s goal), {sol.iterations} iterations, {sol.factorizations} "
               f"factorisations, {sol.steps} continuation steps; time split:")
+        shifts = [h["shift"] for h in sol.history]
+        print(f"  (of the iterations {sum(s > 0 for s in shifts)} on an indefinite tangent, shifted; "
+              f"{sum(s < 0 for s in shifts)} chord steps)")
         for part, s in parts.items():
             print(f"  {part:9s} {s:8.3f} s  {s / total:6.1%}")
 
