@@ -14,8 +14,9 @@ requested percent:
    :data:`LARGE_MESH` nodes and a quarter of it on larger ones
    (:func:`first_step`); intermediate stages are accepted at a relative
    residual of 1e-2 (`barhinge.solvers.newton.STEP_TOL`: BoxPleatTessellation
-   at 25 %, 5,776 nodes, in 40 iterations instead of 343, the 51 x 51 box
-   pleat at 60 % in 49 instead of 72).
+   at 25 %, 5,776 nodes, in 33 iterations instead of 343, the 51 x 51 box
+   pleat at 60 % in 46 instead of 72; polygami.svg at 25 % in 138 instead
+   of 95).
 2. ``relax+newton``: kinetic dynamic relaxation at the target percent from the
    flat sheet (robust far from equilibrium, no factorisation), finished by
    Newton once the residual is below ``1e-3`` (`barhinge.solvers.relax.solve`

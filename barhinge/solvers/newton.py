@@ -38,10 +38,13 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
   the residual falls from 1e-2 to 1e-6 in 6 to 10 iterations, not 3), and a
   stage that creeps through them can spend its ``max_iter`` and be halved.
   Measured, iterations with ``step_tol`` 1e-6 / 1e-2 (issue 17;
-  deterministic): the 51 x 51 box pleat at 60 % 72 / 49 (first step 1/4),
-  huffmanWaterbomb 60 % 202 / 180, BoxPleatTessellation 25 % 343 / 40
-  (another stable equilibrium, energy 12.840 against 12.830: that sheet is
-  multistable and the tight path snapped at t = 0.86); the equilibria of the
+  deterministic; with the doubling rule below): the 51 x 51 box pleat at
+  60 % 72 / 46 (first step 1/4), huffmanWaterbomb 60 % 202 / 160,
+  BoxPleatTessellation 25 % 343 / 33 (first step 1/4; another stable
+  equilibrium, energy 12.840 against 12.830 in the run before the doubling
+  rule: that sheet is multistable and the tight path snapped at t = 0.86),
+  but polygami.svg 25 % 95 / 138 (its last stage, started from a loosely
+  resolved state, spends its 40 iterations and is halved); the equilibria of the
   speed_vs_error scenes (flapping bird, Miura 10 x 10, Huffman's waterbomb,
   box pleat, all at 60 %) are the same to 1e-8 rad in every fold angle for
   ``step_tol`` from 3e-3 to 3e-2, while 1e-1 takes Huffman's waterbomb to
@@ -166,7 +169,7 @@ def default_first_step(model) -> float:
     On a large sheet the whole step lands far from equilibrium and its
     corrector spends its ``max_iter`` iterations before the step is halved
     (the 51 x 51 box pleat at 60 %, 2,704 nodes: 41 of 91 iterations; with
-    quarter steps 49 in all, the same equilibrium to 1e-10 rad).  Below
+    quarter steps 47 in all, the same equilibrium to 1e-10 rad).  Below
     1,000 nodes the whole step stays: Huffman's waterbomb tessellation at
     60 % (440 nodes) ends in another equilibrium from quarter steps
     (fold angles 0.55 rad apart), and the speed_vs_error study measures
