@@ -51,15 +51,15 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
   another one (in 530 iterations).
 * **Continuation**: the first step tries the whole way on meshes of fewer
   than 1,000 nodes and a quarter of it on larger ones (``first_step``,
-  `default_first_step`); a
-  corrector that does not converge in ``max_iter`` iterations is rejected and
-  the step halved; a step that converged within 1e-6 (`POLISH_TOL`) in at
-  most ``fast_iter`` iterations doubles the next one.  A stage accepted
-  loosely does not: its count to 1e-2 says little of how hard it was (on
-  polygami.svg at 25 %, 2,056 nodes, the first quarter reached 1e-2 in 8
-  iterations, the doubled step then took 36 and the next one failed: 169
-  iterations in all, 138 without the doubling; the box pleat 49 / 46).  A secant predictor extrapolates from the last two
-  converged states.  Below ``min_step`` the solver raises
+  `default_first_step`); a corrector that does not converge in ``max_iter``
+  iterations is rejected and the step halved; a step that converged within
+  1e-6 (`POLISH_TOL`) in at most ``fast_iter`` iterations doubles the next
+  one.  A stage accepted loosely does not: its count to 1e-2 says little of
+  how hard it was (on polygami.svg at 25 %, 2,056 nodes, the first quarter
+  reached 1e-2 in 8 iterations, the doubled step then took 36 and the next
+  one failed: 169 iterations in all, 138 without the doubling; the box pleat
+  49 / 46).  A secant predictor extrapolates from the last two converged
+  states.  Below ``min_step`` the solver raises
   :class:`~barhinge.errors.SolverDidNotConvergeError` with the fold percent it
   reached and its residual.
 * **History**: every entry of ``StaticSolution.history`` (and every
@@ -255,7 +255,7 @@ class _Newton:
         self.factorizations = 0
         self.history = []
         #: how the step that led to the latest iterate was taken (history, module doc)
-        self.last_step = dict(shift=0.0, alpha=0.0, capped=False)
+        self.last_step = {"shift": 0.0, "alpha": 0.0, "capped": False}
 
     def _record(self, x, rel, energy):
         info = dict(t=self.prob.t, iteration=self.iterations, residual=rel, energy=energy,
@@ -296,7 +296,7 @@ class _Newton:
         prob = self.prob
         free = prob.free
         escapes = 0
-        self.last_step = dict(shift=0.0, alpha=0.0, capped=False)
+        self.last_step = {"shift": 0.0, "alpha": 0.0, "capped": False}
         definite = None
         lu, rel_prev, full_step = None, np.inf, False
         for it in range(max_iter + 1):
@@ -319,7 +319,7 @@ class _Newton:
                         x = moved
                         prob.accept(x)
                         definite = None
-                        self.last_step = dict(shift=0.0, alpha=0.0, capped=False)
+                        self.last_step = {"shift": 0.0, "alpha": 0.0, "capped": False}
                         continue
                 return x, True, it, rel
             if it == max_iter:
@@ -361,8 +361,8 @@ class _Newton:
                     et = e_next
                 xt = x + alpha * d
             moved = alpha * float(np.max(np.linalg.norm(d, axis=1)))
-            self.last_step = dict(shift=self.tau if not reuse else -1.0, alpha=alpha,
-                                  capped=longest > self.cap)
+            self.last_step = {"shift": self.tau if not reuse else -1.0, "alpha": alpha,
+                              "capped": longest > self.cap}
             full_step = alpha == 1.0 and longest <= self.cap
             x = xt
             prob.accept(x)
