@@ -29,14 +29,46 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
   quadratic steps for cheaper linear ones.
 * **Convergence**: the relative residual (largest nodal out-of-balance force over
   the scene's force scale, :class:`~barhinge.solvers.linear.StaticProblem`) below
-  ``tol`` (default 1e-10) at ``t = 1``; intermediate steps stop at ``step_tol``.
-* **Continuation**: the first step tries the whole way (``first_step``); a
-  corrector that does not converge in ``max_iter`` iterations is rejected and
-  the step halved; a step that converged in at most ``fast_iter`` iterations
-  doubles the next one.  A secant predictor extrapolates from the last two
-  converged states.  Below ``min_step`` the solver raises
+  ``tol`` (default 1e-10) at ``t = 1``; intermediate steps stop at ``step_tol``
+  (default 1e-2, `STEP_TOL`).  An intermediate state only starts the next
+  stage, whose secant predictor has a relative residual of 0.4 to 10 on the
+  large sheets measured, so resolving it further buys nothing; on those
+  sheets the corrector's last decades cost many iterations (soft modes with
+  eigenvalues 1e-7 of the stiffest make Newton's quadratic range narrow:
+  the residual falls from 1e-2 to 1e-6 in 6 to 10 iterations, not 3), and a
+  stage that creeps through them can spend its ``max_iter`` and be halved.
+  Measured, iterations with ``step_tol`` 1e-6 / 1e-2 (issue 17;
+  deterministic; with the doubling rule below): the 51 x 51 box pleat at
+  60 % 72 / 46 (first step 1/4), huffmanWaterbomb 60 % 202 / 160,
+  BoxPleatTessellation 25 % 343 / 33 (first step 1/4; another stable
+  equilibrium, energy 12.840 against 12.830 in the run before the doubling
+  rule: that sheet is multistable and the tight path snapped at t = 0.86),
+  but polygami.svg 25 % 95 / 138 (its last stage, started from a loosely
+  resolved state, spends its 40 iterations and is halved); the equilibria of the
+  speed_vs_error scenes (flapping bird, Miura 10 x 10, Huffman's waterbomb,
+  box pleat, all at 60 %) are the same to 1e-8 rad in every fold angle for
+  ``step_tol`` from 3e-3 to 3e-2, while 1e-1 takes Huffman's waterbomb to
+  another one (in 530 iterations).
+* **Continuation**: the first step tries the whole way on meshes of fewer
+  than 1,000 nodes and a quarter of it on larger ones (``first_step``,
+  `default_first_step`); a corrector that does not converge in ``max_iter``
+  iterations is rejected and the step halved; a step that converged within
+  1e-6 (`POLISH_TOL`) in at most ``fast_iter`` iterations doubles the next
+  one.  A stage accepted loosely does not: its count to 1e-2 says little of
+  how hard it was (on polygami.svg at 25 %, 2,056 nodes, the first quarter
+  reached 1e-2 in 8 iterations, the doubled step then took 36 and the next
+  one failed: 169 iterations in all, 138 without the doubling; the box pleat
+  49 / 46).  A secant predictor extrapolates from the last two converged
+  states.  Below ``min_step`` the solver raises
   :class:`~barhinge.errors.SolverDidNotConvergeError` with the fold percent it
   reached and its residual.
+* **History**: every entry of ``StaticSolution.history`` (and every
+  callback's ``info``) also says how the step to that iterate was taken:
+  ``shift`` (the ``tau`` of its factorisation; 0 on a definite tangent, -1
+  for a chord step), ``alpha`` (the accepted line-search factor, above 1
+  where an indefinite step was stretched) and ``capped`` (whether the step
+  was cut to ``max_step``); 0, 0 and False before the first step of each
+  corrector and after an escape (below).
 
 The flat sheet
 --------------
@@ -119,6 +151,31 @@ class StaticSolution:
     history: list = field(default_factory=list)
     wall_time: float = 0.0
     solver: str = "newton"
+
+
+#: Residual at which an intermediate continuation stage is accepted (module doc, Continuation).
+STEP_TOL = 1e-2
+
+#: Residual to which `solve` polishes the last accepted stage when a stage fails (`_polish`).
+POLISH_TOL = 1e-6
+
+#: Nodes from which the default first continuation step is a quarter (`default_first_step`).
+QUARTER_FROM = 1000
+
+
+def default_first_step(model) -> float:
+    """Default first continuation step of `solve`: 1 below `QUARTER_FROM` nodes, else 1/4.
+
+    On a large sheet the whole step lands far from equilibrium and its
+    corrector spends its ``max_iter`` iterations before the step is halved
+    (the 51 x 51 box pleat at 60 %, 2,704 nodes: 41 of 91 iterations; with
+    quarter steps 47 in all, the same equilibrium to 1e-10 rad).  Below
+    1,000 nodes the whole step stays: Huffman's waterbomb tessellation at
+    60 % (440 nodes) ends in another equilibrium from quarter steps
+    (fold angles 0.55 rad apart), and the speed_vs_error study measures
+    Newton's default against its whole-step reference.
+    """
+    return 1.0 if int(model.n_nodes) < QUARTER_FROM else 0.25
 
 
 def _radius(x: np.ndarray) -> float:
@@ -206,10 +263,12 @@ class _Newton:
         self.iterations = 0
         self.factorizations = 0
         self.history = []
+        #: how the step that led to the latest iterate was taken (history, module doc)
+        self.last_step = {"shift": 0.0, "alpha": 0.0, "capped": False}
 
     def _record(self, x, rel, energy):
         info = dict(t=self.prob.t, iteration=self.iterations, residual=rel, energy=energy,
-                    time=self.clock.elapsed())
+                    time=self.clock.elapsed(), **self.last_step)
         self.history.append(info)
         self.clock.call(self.callback, x, dict(info, solver="newton"))
 
@@ -246,6 +305,7 @@ class _Newton:
         prob = self.prob
         free = prob.free
         escapes = 0
+        self.last_step = {"shift": 0.0, "alpha": 0.0, "capped": False}
         definite = None
         lu, rel_prev, full_step = None, np.inf, False
         for it in range(max_iter + 1):
@@ -268,6 +328,7 @@ class _Newton:
                         x = moved
                         prob.accept(x)
                         definite = None
+                        self.last_step = {"shift": 0.0, "alpha": 0.0, "capped": False}
                         continue
                 return x, True, it, rel
             if it == max_iter:
@@ -309,6 +370,8 @@ class _Newton:
                     et = e_next
                 xt = x + alpha * d
             moved = alpha * float(np.max(np.linalg.norm(d, axis=1)))
+            self.last_step = {"shift": self.tau if not reuse else -1.0, "alpha": alpha,
+                              "capped": longest > self.cap}
             full_step = alpha == 1.0 and longest <= self.cap
             x = xt
             prob.accept(x)
@@ -319,6 +382,41 @@ class _Newton:
                 self.floor = rel
                 return x, False, it + 1, rel
         return x, False, max_iter, rel
+
+
+def _polish(run: _Newton, path: list, max_iter: int) -> bool:
+    """Make the newest state of ``path`` an equilibrium within `POLISH_TOL`; whether any was dropped.
+
+    ``path`` holds ``(t, x, branches, residual)`` of the states accepted since
+    the last one within `POLISH_TOL`, oldest first (that one first).
+    Intermediate stages are accepted at ``step_tol`` (module doc), and near a
+    limit point a stage just past it can be accepted at a residual of that
+    order although no equilibrium is there; a step halved from such a state
+    would search the wrong side of the limit.  So when a stage fails, the
+    newest state is polished to `POLISH_TOL` at its ``t``, and dropped
+    (then the one before it is) when the polish does not converge.  On return
+    the model's branches and supports are those of ``path[-1]``; after a
+    drop, `solve` accepts its later stages within `POLISH_TOL` only, as it
+    did before ``step_tol`` was loosened, so the halving of the step closes
+    in on the limit point from equilibria.
+    """
+    prob = run.prob
+    dropped = False
+    while True:
+        t, x, branch, rel = path[-1]
+        prob.set_t(t)
+        prob.restore(branch)
+        prob.refresh_supports(x)
+        if rel <= POLISH_TOL or len(path) == 1:
+            return dropped
+        xs, ok, _, rel_s = run.correct(x, POLISH_TOL, max_iter)
+        run.floor = None
+        if ok:
+            path[:] = [(t, xs, prob.branch(), rel_s)]
+            prob.refresh_supports(xs)
+            return dropped
+        path.pop()
+        dropped = True
 
 
 def _stall_cause(prob: StaticProblem, x: np.ndarray, model, floor: float, target: float,
@@ -383,8 +481,8 @@ def _stall_cause(prob: StaticProblem, x: np.ndarray, model, floor: float, target
     )
 
 
-def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 40,
-          first_step: float = 1.0, min_step: float = 1e-4, fast_iter: int = 8,
+def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: int = 40,
+          first_step: float | None = None, min_step: float = 1e-4, fast_iter: int = 8,
           max_step: float = 0.25, x_init=None, auto_supports: bool = True,
           callback=None, chord: float = 0.1) -> StaticSolution:
     """Newton continuation to the static equilibrium of a model (module doc).
@@ -397,11 +495,13 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
     tol : float
         Relative residual at the target (default 1e-10).
     step_tol : float
-        Relative residual accepted at intermediate continuation steps.
+        Relative residual accepted at intermediate continuation steps
+        (default `STEP_TOL`, module doc).
     max_iter : int
         Newton iterations allowed per continuation step before it is cut back.
-    first_step : float
-        First continuation increment of ``t`` (1: try the target at once).
+    first_step : float, optional
+        First continuation increment of ``t`` (1: try the target at once);
+        default `default_first_step` (1 below `QUARTER_FROM` nodes, else 1/4).
     min_step : float
         Smallest increment of ``t`` before giving up.
     fast_iter : int
@@ -432,6 +532,8 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
     tol = options.real("newton", "tol", tol, 0.0, open_low=True)
     step_tol = options.real("newton", "step_tol", step_tol, 0.0, open_low=True)
     max_iter = options.integer("newton", "max_iter", max_iter, 1)
+    if first_step is None:
+        first_step = default_first_step(model)
     first_step = options.real("newton", "first_step", first_step, 0.0, 1.0, open_low=True)
     min_step = options.real("newton", "min_step", min_step, 0.0, 1.0, open_low=True)
     fast_iter = options.integer("newton", "fast_iter", fast_iter, 0)
@@ -467,6 +569,9 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
             t_done, dt = 0.0, float(first_step)
         branch = prob.branch()  # hinge branches of the last converged state
         x_prev, t_prev = None, None
+        # the states accepted since (and including) the last one within POLISH_TOL, where a
+        # stage that fails polishes or drops (`_polish`)
+        path = [(t_done, x, branch, rel)]
         while t_done < 1.0:
             t_new = min(1.0, t_done + dt)
             if 1.0 - t_new < 1e-12:
@@ -478,14 +583,15 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
             x_pred = prob.apply_prescribed(x_pred)
             final = t_new == 1.0
             stall = None
-            xs, ok, its, rel_s = run.correct(x_pred, tol if final else step_tol, max_iter)
+            stage_tol = tol if final else step_tol
+            xs, ok, its, rel_s = run.correct(x_pred, stage_tol, max_iter)
             if not ok and run.floor is not None and prob.refresh_supports(xs):
                 # the automatic supports chosen at the last converged state went
                 # degenerate over this large step (a folded wing turned a held
                 # component into one a rigid motion no longer moves): re-chosen
                 # at the stalled state, they release the deformation they held
                 run.floor = None
-                xs, ok, its, rel_s = run.correct(xs, tol if final else step_tol, max_iter)
+                xs, ok, its, rel_s = run.correct(xs, stage_tol, max_iter)
             if not ok and run.floor is not None:
                 fatal, stall = _stall_cause(
                     prob, xs, model, run.floor, tol if final else step_tol,
@@ -500,10 +606,19 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = 1e-6, max_iter: int = 
                 steps += 1
                 branch = prob.branch()
                 prob.refresh_supports(x)
-                if its <= fast_iter:
+                path = path + [(t_done, x, branch, rel)] if rel > POLISH_TOL else [(t_done, x, branch, rel)]
+                # iterations to a loose tolerance say little of how hard the stage was
+                # (module doc, Continuation): only a stage resolved within POLISH_TOL doubles
+                if its <= fast_iter and rel <= POLISH_TOL:
                     dt *= 2.0
             else:
                 prob.restore(branch)  # back to the last converged state's branches
+                if path[-1][3] > POLISH_TOL:
+                    if _polish(run, path, max_iter):
+                        x_prev, t_prev = (path[-2][1], path[-2][0]) if len(path) > 1 else (None, None)
+                        # a limit point lies ahead: follow it with tight stages from here
+                        step_tol = min(step_tol, POLISH_TOL)
+                    t_done, x, branch, rel = path[-1]
                 dt *= 0.5
                 if dt < min_step:
                     prob.set_t(t_done)
