@@ -16,11 +16,13 @@ fold-hinge stiffness per length ``D / L*``:
   triangles are small against the sheet's thickness (median edge 6.4 t,
   t = 1 % of the sheet): the shell's compliance is pre-asymptotic up to 8
   subdivisions, so the waterbomb runs on levels 4, 8, 16.  Measured
-  (shell compliance on levels 1, 2, 4, 8, 16, 32; observed order of
-  each consecutive triple): stretch-x 0.05, 1.41, 1.74; bend-x 0.37, 1.42,
-  1.74, the Richardson error of the finest level 6.6 % and 8.8 % on
-  (2, 4, 8), 1.4 % and 1.9 % on (4, 8, 16), 0.3 % and 0.4 % on (8, 16,
-  32).  Not the hinges where creases meet: with the creases welded
+  (observed order of the shell's compliance and Richardson error of the
+  finest level, per consecutive triple of levels), on the equilibrium the
+  default path reaches since Newton's loose intermediate stages (cd26b44):
+  stretch-x 0.52 and 17 % on (2, 4, 8), 1.41 and 2.0 % on (4, 8, 16);
+  bend-x 0.41 and 8.4 %, 1.43 and 1.7 %.  On the equilibrium reached
+  before it: stretch-x 0.05, 1.41, 1.74 on (2, 4, 8), (4, 8, 16), (8, 16,
+  32); bend-x 0.37, 1.42, 1.74.  Not the hinges where creases meet: with the creases welded
   (hinge stiffness x 1e4) the sequence is the same (orders 1.65 and 1.69
   on 4, 8, 16); not a vertex singularity: the strain energy of the facets
   touching a pattern vertex falls about 3-fold per level; a thinner shell

@@ -38,9 +38,10 @@ def test_quick_run_reports_gaps_as_limitations(tmp_path):
 @pytest.mark.slow
 def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_beyond():
     """The study's waterbomb (30 %, t = 1 % of the sheet, every triangle edge a hinged crease): the
-    shell's compliance on 2, 4, 8, 16 subdivisions.  On (2, 4, 8) the differences barely shrink
-    (observed order below 0.5: the old levels' 6.6 % and 8.8 % errors), on (4, 8, 16) the order is
-    that of a converging Morley/CST shell (measured 1.41 and 1.42; 1.74 on 8, 16, 32) and the
+    shell's compliance on 2, 4, 8, 16 subdivisions.  On (2, 4, 8) the differences shrink far
+    slower than on finer levels (observed order below 1, against 1.4 to 1.7 there; measured 0.52 and
+    0.41, errors 17 % and 8.4 %; 0.05 and 0.37 on the equilibrium reached before cd26b44), on
+    (4, 8, 16) the order is that of a converging Morley/CST shell (measured 1.41 and 1.43) and the
     Richardson error of the finest level is within the study's 5 %."""
     import math
 
@@ -57,7 +58,7 @@ def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_b
         cs = c.compliance_shell
         p_old, _, err_old = richardson([1 / 2, 1 / 4, 1 / 8], cs[:3])
         p_new, _, err_new = richardson([1 / 4, 1 / 8, 1 / 16], cs[1:])
-        assert math.isnan(p_old) or p_old < 0.5
+        assert math.isnan(p_old) or p_old < 1.0
         assert err_old > CONFIG["tolerances"]["shell_converged"]
         assert 1.2 < p_new < 2.2
         assert err_new < CONFIG["tolerances"]["shell_converged"]
