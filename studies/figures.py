@@ -21,7 +21,8 @@ import io
 import math
 
 import numpy as np
-from matplotlib.collections import LineCollection, PolyCollection
+from matplotlib.collections import PolyCollection
+from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
 
 from barhinge.io.html import BACK, CREASE_COLOURS, FRONT
@@ -89,38 +90,20 @@ def draw_fold(ax, mesh, positions: np.ndarray, title: str | None = None, title_p
     near = np.where(ef[keep] >= 0, face_depth[np.maximum(ef[keep], 0)], -np.inf).max(axis=1)
     # faces then creases in one back-to-front order (a crease after the nearer of its faces)
     order = np.argsort(np.concatenate([face_depth, near + 1e-12]), kind="stable")
-    segs, cols = [], []
+    # one collection in that order (a crease a degenerate triangle a-b-b, drawn by its edge
+    # alone): matplotlib draws a collection's paths in order, and one collection per run
+    # of faces cost quadratic time (218 s for an 11,000-triangle flat sheet)
     nt = len(tri)
-
-    def flush():
-        if segs:
-            # copies: matplotlib keeps the colour list it is given and reads it again when drawing
-            ax.add_collection(LineCollection(list(segs), colors=list(cols), linewidths=crease_width,
-                                             capstyle="round"))
-            segs.clear()
-            cols.clear()
-
-    run_start = None
-    for k, item in enumerate(order):
-        if item < nt:
-            if run_start is None:
-                flush()
-                run_start = k
-            continue
-        if run_start is not None:
-            faces = order[run_start:k]
-            ax.add_collection(PolyCollection(xy[tri[faces]], facecolors=colours[faces], edgecolors=colours[faces],
-                                             linewidths=0.3))
-            run_start = None
-        e = keep[item - nt]
-        a, b = mesh.edges[e]
-        segs.append(xy[[a, b]])
-        cols.append(CREASE_COLOURS[mesh.assignments[e]])
-    if run_start is not None:
-        faces = order[run_start:]
-        ax.add_collection(PolyCollection(xy[tri[faces]], facecolors=colours[faces], edgecolors=colours[faces],
-                                         linewidths=0.3))
-    flush()
+    a, b = mesh.edges[keep, 0], mesh.edges[keep, 1]
+    crease_tri = np.stack([a, b, b], axis=1)
+    polys = xy[np.concatenate([tri, crease_tri])[order]]
+    crease_rgb = np.array([to_rgba(CREASE_COLOURS[s]) for s in mesh.assignments[keep]]).reshape(-1, 4)
+    face_rgba = np.column_stack([colours, np.ones(nt)])
+    edge = np.concatenate([face_rgba, crease_rgb])[order]
+    fill = np.concatenate([face_rgba, np.zeros((len(keep), 4))])[order]
+    width = np.concatenate([np.full(nt, 0.3), np.full(len(keep), crease_width)])[order]
+    ax.add_collection(PolyCollection(polys, facecolors=fill, edgecolors=edge, linewidths=width,
+                                     joinstyle="round", capstyle="round"))
     lo, hi = xy.min(axis=0), xy.max(axis=0)
     pad = 0.04 * max(float((hi - lo).max()), 1e-300)
     ax.set_xlim(lo[0] - pad, hi[0] + pad)

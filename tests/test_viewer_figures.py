@@ -56,7 +56,47 @@ def test_shape_grid_one_shape_per_tile_with_legible_titles(miura):
     for ax in shown:
         h = ax.title.get_window_extent(renderer).height
         assert h >= 12  # pixels at the committed 120 dpi
-        assert len(ax.collections) >= 2  # faces and creases
+
+
+def test_creases_behind_a_nearer_face_are_hidden():
+    """Painter's order: a border line under a nearer face is covered; the near ones show.
+
+    The single crease's left half lies flat (z = 0); its right half is lifted
+    over it (vertices 2 and 3 at x = -0.5, z = 1), so seen from above the
+    left half's border at x = 0 runs under the slope (z = 0.5 there).
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from studies.figures import draw_fold
+
+    mesh = bh.triangulate(patterns.single_crease())
+    x = np.column_stack([mesh.vertices, np.zeros(6)])
+    x[2], x[3] = (-0.5, -0.2, 1.0), (-0.5, 1.2, 1.0)
+    fig = Figure(figsize=(3, 3), dpi=100)
+    ax = fig.add_axes((0, 0, 1, 1))
+    draw_fold(ax, mesh, x, azim=0.0, elev=np.pi / 2, crease_width=2.0)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    img = np.asarray(canvas.buffer_rgba())[::-1, :, :3].astype(float) / 255  # row 0 at the bottom
+    def to_px(points):  # pattern (x, y, 0) to pixels (the view recentres the shape)
+        pts = np.column_stack([np.asarray(points, float), np.zeros(len(points))])
+        return ax.transData.transform(project(np.vstack([x, pts]), 0.0, np.pi / 2)[0][len(x):])
+
+    black = img.max(axis=2) < 0.25
+    blue = (img[..., 2] > 0.7) & (img[..., 0] < 0.35)
+
+    def column(xv, y0, y1):
+        (c0, r0), (_, r1) = to_px([(xv, y0), (xv, y1)])
+        c = round(float(c0))
+        return black[int(r0):int(r1), c - 2:c + 3], blue[int(r0):int(r1), c - 2:c + 3]
+
+    hidden_black, _ = column(0.0, 0.2, 0.8)   # border 0-5 under the slope
+    near_black, _ = column(-0.5, 0.2, 0.8)    # border 2-3 on top
+    _, valley = column(0.5, 0.2, 0.8)         # the crease 1-4, an edge of the nearer face
+    assert not hidden_black.any()
+    assert near_black.any(axis=1).mean() > 0.9
+    assert valley.any(axis=1).mean() > 0.9
 
 
 def test_page_size_for_10k_triangles_and_50_frames(tmp_path):
