@@ -76,10 +76,15 @@ A study whose claims are wall times of its points (a time goal, a rate
 against a peer) names why in the optional module attribute ``TIMED`` (a
 string).  Its points then run one at a time in the runner's own process
 whatever ``--jobs`` or ``--scheduler`` ask (the runner says so on stderr and
-records the request in the provenance).  Measured: in the corpus run at
-a6abe42 with two workers on two cores, polygami.svg at 25 % ran out of its
-10 s limit; alone it converges in 3.5 to 3.7 s, so the limit decided the
-outcome by the load.
+records the request in the provenance).  Local worker processes
+(``--jobs N``) get ``cpus // N`` threads each for their numerical libraries
+(`studies.runner.ProcessExecutor`): with every worker's OpenBLAS and OpenMP
+pools taking every core, idle threads spin and a dense eigensolve or sparse
+factorisation ran 10 to 50 times slower under load (in the corpus run at
+a6abe42 with two such workers, polygami.svg at 25 % ran out of its 10 s
+limit; alone it converges in 3.5 to 3.7 s).  A study whose per-point time
+limits are part of its method but whose claims are not rates (the corpus)
+may run its points in parallel so; its reports name the executor.
 
 Optional module attributes: ``NAME`` (defaults to the module's last name
 component), ``TITLE`` (defaults to the docstring's first line) and

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -145,20 +146,63 @@ class SerialExecutor:
             yield i, result, elapsed
 
 
+#: Environment variables that set the thread pools of the numerical libraries a worker loads
+#: (OpenMP, as in CHOLMOD; OpenBLAS, as in NumPy and SciPy; MKL; numba's parallel kernels).
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
+
+
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the system has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 class ProcessExecutor:
-    """Computes points in ``jobs`` local processes (spawned, so fork-safe)."""
+    """Computes points in ``jobs`` local processes (spawned, so fork-safe).
+
+    Each worker's numerical libraries get ``max(1, usable_cpus() // jobs)``
+    threads (`THREAD_VARIABLES` in the workers' environment, from their
+    start; a variable the caller has set is left as it is).  Left at their
+    defaults, every worker's OpenBLAS and OpenMP pools take every core:
+    measured on this 2-core machine (2026-12-20), two folds of
+    BoxPleatPyramid at 50 % side by side with one thread each took 4.3 and
+    4.6 s, one alone with the default two threads 4.5 s, while oversubscribed
+    pools, whose idle threads spin, slowed dense eigensolves and sparse
+    factorisations by 10 to 50 times under load.
+    """
 
     def __init__(self, jobs: int):
         self.jobs = jobs
-        self.label = f"processes({jobs})"
+        self.threads = max(1, usable_cpus() // jobs)
+        self.label = f"processes({jobs}, {self.threads} thread{'s' if self.threads > 1 else ''} each)"
         self.pool: ProcessPoolExecutor | None = None
+        self._saved_env: dict[str, str | None] = {}
 
     def __enter__(self) -> "ProcessExecutor":
+        # spawned workers copy this environment when they start (lazily, as points arrive)
+        self._saved_env = {v: os.environ.get(v) for v in THREAD_VARIABLES}
+        for v in THREAD_VARIABLES:
+            os.environ.setdefault(v, str(self.threads))
         self.pool = ProcessPoolExecutor(max_workers=self.jobs, mp_context=get_context("spawn"))
         return self
 
+    def _restore_env(self) -> None:
+        for v, value in self._saved_env.items():
+            if value is None:
+                os.environ.pop(v, None)
+            else:
+                os.environ[v] = value
+
     def __exit__(self, exc_type, exc, tb) -> None:
         assert self.pool is not None
+        try:
+            self._shutdown(exc_type)
+        finally:
+            self._restore_env()
+
+    def _shutdown(self, exc_type) -> None:
         if exc_type is None:
             self.pool.shutdown(wait=True)
             return
@@ -267,6 +311,8 @@ class CachedMapper:
         self.fresh = fresh
         self.progress = progress
         self.n_points = 0
+        #: points served from the cache (their wall time is not this run's)
+        self.hits = 0
         self._digests: dict[str, str] = {}
 
     def _function_name(self, module: str, qualname: str) -> str:
@@ -290,6 +336,7 @@ class CachedMapper:
             cached = None if self.fresh else self.cache.load(fname, p)
             if cached is not None:
                 results[i] = cached
+                self.hits += 1
             else:
                 todo.setdefault(self.cache.key(fname, p), []).append(i)
         self.n_points += len(normal)

@@ -59,6 +59,15 @@ def compute_point(point: dict) -> dict:
     return {"n": n, "h": 1.0 / n, "value": value, "error": value - _exact(a)}
 
 
+def thread_env_point(point: dict) -> dict:
+    """The worker's thread-pool variables (`studies.runner.THREAD_VARIABLES`) and its process id."""
+    import os
+
+    from studies.runner import THREAD_VARIABLES
+
+    return {"env": {v: os.environ.get(v) for v in THREAD_VARIABLES}, "pid": os.getpid()}
+
+
 def midpoint_point(point: dict) -> dict:
     """Composite midpoint rule with ``point['n']`` intervals: value and error."""
     _pause_or_fail(point)

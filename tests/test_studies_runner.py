@@ -329,3 +329,22 @@ def test_timed_study_runs_its_points_in_this_process_whatever_jobs_asks(tmp_path
     assert "one at a time" in capsys.readouterr().err
     # the numbers are those of the pure run
     assert doc["result"] == run_study(study, quick=True, out_dir=tmp_path / "b", progress=False)["result"]
+
+
+def test_process_workers_share_the_cores_one_thread_pool_each(monkeypatch):
+    """Each of N workers gets usable_cpus() // N threads (at least 1); a variable the caller set is kept."""
+    import studies.runner as runner
+
+    monkeypatch.setenv("MKL_NUM_THREADS", "3")
+    for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        monkeypatch.delenv(v, raising=False)
+    before = dict(os.environ)
+    with runner.ProcessExecutor(2) as ex:
+        got = [r for _, r, _ in ex.run("tests.studies_fixture", "thread_env_point", [(0, {}), (1, {})])]
+    share = str(max(1, runner.usable_cpus() // 2))
+    for r in got:
+        assert r["pid"] != os.getpid()
+        assert r["env"] == {"OMP_NUM_THREADS": share, "OPENBLAS_NUM_THREADS": share,
+                            "MKL_NUM_THREADS": "3", "NUMBA_NUM_THREADS": share}
+    assert dict(os.environ) == before  # the caller's environment is restored
+    assert ex.label == f"processes(2, {share} thread{'s' if share != '1' else ''} each)"
