@@ -59,7 +59,8 @@ def test_time_limit_stops_and_skips_attempts():
     res = bh.fold(bh.Scene(sliver_strip(), percent=1.0), time_limit=1e-3)
     outcomes = [a["outcome"] for a in res.info["attempts"]]
     assert "time limit" in outcomes[0]
-    assert all(o == "skipped: time limit" for o in outcomes[1:])
+    # the first attempt stops at its share of the limit; the next may start in what is left
+    assert all("time limit" in o for o in outcomes[1:]) and outcomes[-1] == "skipped: time limit"
     assert res.certificate.status == "not converged" and "time limit" in res.certificate.reason
 
 
@@ -100,13 +101,44 @@ def test_time_limit_holds_inside_an_iteration():
     res = bh.fold(model, time_limit=0.3)
     assert time.perf_counter() - t0 < 10.0
     outcomes = [a["outcome"] for a in res.info["attempts"]]
-    assert outcomes[0] == "not converged: time limit of 0.3 s spent during newton"
-    assert all(o == "skipped: time limit" for o in outcomes[1:])
+    share = auto.FIRST_SHARE * 0.3
+    assert outcomes[0] == f"not converged: newton spent its share ({share:g} s) of the time limit of 0.3 s"
+    assert outcomes[1] == "not converged: time limit of 0.3 s spent during relax+newton"
+    assert all(o == "skipped: time limit" for o in outcomes[2:])
     assert res.certificate.status == "not converged" and model.percent == 0.6
     # the caller's SIGALRM disposition is left as it was
     import signal
     assert signal.getsignal(signal.SIGALRM) in (signal.SIG_DFL, None)
     assert signal.getitimer(signal.ITIMER_REAL) == (0.0, 0.0)
+
+
+class _FirstHessianSlow(bh.Model):
+    """A model whose first Hessian takes 30 s: the first attempt (Newton) cannot finish in time."""
+
+    calls = 0
+
+    def hessian(self, x):
+        import time
+        self.calls += 1
+        if self.calls == 1:
+            time.sleep(30.0)
+        return super().hessian(x)
+
+
+def test_the_first_attempt_leaves_the_others_time():
+    """With a time limit the first attempt may spend `FIRST_SHARE` of it; the next one then converges."""
+    import time
+
+    model = _FirstHessianSlow(bh.Scene(triangulate(patterns.miura(2, 2)), percent=0.6))
+    t0 = time.perf_counter()
+    res = bh.fold(model, time_limit=6.0)
+    first, second = res.info["attempts"][:2]
+    assert first["outcome"] == f"not converged: newton spent its share ({auto.FIRST_SHARE * 6:g} s) of the " \
+                               "time limit of 6 s"
+    assert abs(first["time_s"] - auto.FIRST_SHARE * 6.0) < 1.0
+    assert second["outcome"] == "converged" and res.info["winner"] == "relax+newton"
+    assert res.converged and res.certificate.residual <= 1e-8
+    assert time.perf_counter() - t0 < 6.0
 
 
 def test_an_unanswered_fold_names_its_free_hinges():

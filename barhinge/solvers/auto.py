@@ -60,7 +60,17 @@ bird and open sink bases (an edge passing through an edge).
 Time limit
 ----------
 With ``time_limit`` the attempt running when the total time is spent stops
-and the rest are skipped.  The deadline is checked at every state an attempt
+and the rest are skipped.  The first attempt may spend only `FIRST_SHARE`
+(half) of the limit when others follow: on sheets of 1,000 to 3,000 nodes
+Newton's continuation can creep through indefinite tangents for the whole
+limit where relaxation + Newton converges in a few seconds.  Measured in the
+corpus study (issue 17; two folds at a time, one thread each): at a 20 s
+limit with this share, relaxation + Newton certified 9 folds that Newton
+had not finished in its 10 s (helloworld.svg at 100 % in 1.1 s,
+BoxPleatSkipOneWave at 50-100 % in 7-9 s, HexTriFlatFoldableTess at 75 %,
+polygami.svg at 100 %), 279 of 300 folds in all against 269 with a 10 s
+limit and no share; the slowest fold Newton certified took 9.8 s
+(BoxPleatInOutWave at 75 %, 2,601 nodes).  The deadline is checked at every state an attempt
 reports (every Newton iteration, relaxation chunk and explicit check) and, in
 the main thread of a process on a system with POSIX interval timers, also by
 a one-shot ``SIGALRM`` timer armed for the deadline (`signal.setitimer`), whose
@@ -106,6 +116,10 @@ _HANDOVER = 1e-3
 #: box.fold, where relaxation + Newton then converged in 0.04 to 0.2 s).
 _FAIL_FAST = 1.0 / 64.0
 
+
+#: Fraction of a finite time limit the first attempt may spend when others follow (module doc,
+#: Time limit).
+FIRST_SHARE = 0.5
 
 #: Nodes from which the first Newton attempt starts with a quarter of the fold (`first_step`).
 LARGE_MESH = 400
@@ -225,6 +239,8 @@ class _Best:
         self.kept = (np.inf, None, None)
         #: time.perf_counter() at which the time limit is spent, not counting compilation
         self.deadline = np.inf
+        #: the same for the running attempt's share of it (`FIRST_SHARE`)
+        self.attempt_deadline = np.inf
         self.compiling = _Compiling()
         self.callback = None
 
@@ -241,7 +257,11 @@ class _Best:
         return self.kept[2]
 
     def remaining(self) -> float:
-        """Seconds left of the time limit, numba's compilation time not counted."""
+        """Seconds left of the running attempt's time, numba's compilation time not counted."""
+        return min(self.deadline, self.attempt_deadline) + self.compiling.total - time.perf_counter()
+
+    def remaining_total(self) -> float:
+        """Seconds left of the whole time limit, numba's compilation time not counted."""
         return self.deadline + self.compiling.total - time.perf_counter()
 
     def tick(self):
@@ -391,14 +411,20 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
     done = None
     total_steps = 0
     last_reason = ""
-    for name, kind, settings in plan:
+    for k, (name, kind, settings) in enumerate(plan):
         entry = {"name": name, "options": dict(settings)}
-        if best.remaining() < 0.0:
+        best.attempt_deadline = np.inf
+        if best.remaining_total() < 0.0:
             entry.update(outcome="skipped: time limit", residual=None, time_s=0.0)
             record.append(entry)
             continue
         model.hinge_state = start_branch.copy()
         ta = time.perf_counter()
+        share = None
+        if k == 0 and len(plan) > 1 and time_limit is not None and np.isfinite(time_limit):
+            # the first attempt leaves the later ones time (module doc, Time limit)
+            share = FIRST_SHARE * time_limit
+            best.attempt_deadline = ta + share
         outcome = None
         try:
             # the alarm is armed only while the attempt computes (module doc, Time limit)
@@ -406,7 +432,10 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
                 outcome = _run_one(model, kind, settings, best, tol)
         except _TimeUp:
             if outcome is None:  # (the alarm may ring just after a converged attempt returned)
-                last_reason = f"time limit of {time_limit:g} s spent during {name}"
+                if best.remaining_total() > 0.0:
+                    last_reason = f"{name} spent its share ({share:g} s) of the time limit of {time_limit:g} s"
+                else:
+                    last_reason = f"time limit of {time_limit:g} s spent during {name}"
                 entry.update(outcome=f"not converged: {last_reason}", residual=None)
         except SolverDivergedError as exc:
             last_reason = f"{name} diverged: {exc}"
