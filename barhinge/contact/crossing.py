@@ -103,33 +103,19 @@ def _first_crossing(xa, xt, tri, lo, hi, h, start, items, mask):
     n = xa.shape[0]
     inv_h = 1.0 / h
     mark = np.full(tri.shape[0], -1, dtype=np.int64)
+    found = np.empty(tri.shape[0], dtype=np.int64)
     buf = np.empty((4, 3))
     for p in range(n):
         plo = np.minimum(xa[p], xt[p])
         phi = np.maximum(xa[p], xt[p])
-        i0 = np.int64(np.floor(plo[0] * inv_h))
-        j0 = np.int64(np.floor(plo[1] * inv_h))
-        k0 = np.int64(np.floor(plo[2] * inv_h))
-        i1 = np.int64(np.floor(phi[0] * inv_h))
-        j1 = np.int64(np.floor(phi[1] * inv_h))
-        k1 = np.int64(np.floor(phi[2] * inv_h))
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                for k in range(k0, k1 + 1):
-                    q = grid._bucket(i, j, k, mask)
-                    for m in range(start[q], start[q + 1]):
-                        t = items[m]
-                        if mark[t] == p:
-                            continue
-                        mark[t] = p
-                        a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
-                        if a == p or b == p or c == p:
-                            continue
-                        if (phi[0] < lo[t, 0] or plo[0] > hi[t, 0] or phi[1] < lo[t, 1]
-                                or plo[1] > hi[t, 1] or phi[2] < lo[t, 2] or plo[2] > hi[t, 2]):
-                            continue
-                        if _crosses(xa, xt, p, a, b, c, buf):
-                            return p, t
+        for r in range(grid._overlapping(plo, phi, lo, hi, inv_h, start, items, mask, mark, p, 0,
+                                         found)):
+            t = found[r]
+            a, b, c = tri[t, 0], tri[t, 1], tri[t, 2]
+            if a == p or b == p or c == p:
+                continue
+            if _crosses(xa, xt, p, a, b, c, buf):
+                return p, t
     return -1, -1
 
 
@@ -212,27 +198,18 @@ def _first_edge_crossing(xa, xt, edges, lo, hi, h, start, items, mask):
     ne = edges.shape[0]
     inv_h = 1.0 / h
     mark = np.full(ne, -1, dtype=np.int64)
+    found = np.empty(ne, dtype=np.int64)
     buf = np.empty((4, 3))
     for e in range(ne):
         a0, a1 = edges[e, 0], edges[e, 1]
-        i0, j0, k0, i1, j1, k1 = grid._cells(lo[e], hi[e], inv_h)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                for k in range(k0, k1 + 1):
-                    q = grid._bucket(i, j, k, mask)
-                    for m in range(start[q], start[q + 1]):
-                        f = items[m]
-                        if f <= e or mark[f] == e:
-                            continue
-                        mark[f] = e
-                        b0, b1 = edges[f, 0], edges[f, 1]
-                        if a0 == b0 or a0 == b1 or a1 == b0 or a1 == b1:
-                            continue
-                        if (hi[e, 0] < lo[f, 0] or hi[f, 0] < lo[e, 0] or hi[e, 1] < lo[f, 1]
-                                or hi[f, 1] < lo[e, 1] or hi[e, 2] < lo[f, 2] or hi[f, 2] < lo[e, 2]):
-                            continue
-                        if _edges_cross(xa, xt, a0, a1, b0, b1, buf):
-                            return e, f
+        for r in range(grid._overlapping(lo[e], hi[e], lo, hi, inv_h, start, items, mask, mark, e,
+                                         e + 1, found)):
+            f = found[r]
+            b0, b1 = edges[f, 0], edges[f, 1]
+            if a0 == b0 or a0 == b1 or a1 == b0 or a1 == b1:
+                continue
+            if _edges_cross(xa, xt, a0, a1, b0, b1, buf):
+                return e, f
     return -1, -1
 
 

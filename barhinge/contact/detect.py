@@ -111,41 +111,27 @@ def _intersecting(x, tri, lo, hi, h, start, items, mask, eps, count_only, out, d
     nt = tri.shape[0]
     inv_h = 1.0 / h
     mark = np.full(nt, -1, dtype=np.int64)
+    found = np.empty(nt, dtype=np.int64)
     npairs = 0
     for s in range(nt):
-        i0 = np.int64(np.floor(lo[s, 0] * inv_h))
-        j0 = np.int64(np.floor(lo[s, 1] * inv_h))
-        k0 = np.int64(np.floor(lo[s, 2] * inv_h))
-        i1 = np.int64(np.floor(hi[s, 0] * inv_h))
-        j1 = np.int64(np.floor(hi[s, 1] * inv_h))
-        k1 = np.int64(np.floor(hi[s, 2] * inv_h))
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                for k in range(k0, k1 + 1):
-                    q = grid._bucket(i, j, k, mask)
-                    for m in range(start[q], start[q + 1]):
-                        t = items[m]
-                        if t <= s or mark[t] == s:
-                            continue
-                        mark[t] = s
-                        if (hi[s, 0] < lo[t, 0] or hi[t, 0] < lo[s, 0] or hi[s, 1] < lo[t, 1]
-                                or hi[t, 1] < lo[s, 1] or hi[s, 2] < lo[t, 2] or hi[t, 2] < lo[s, 2]):
-                            continue
-                        shared = False
-                        for aa in range(3):
-                            for bb in range(3):
-                                if tri[s, aa] == tri[t, bb]:
-                                    shared = True
-                        if shared:
-                            continue
-                        d = pair_depth(x, tri, s, t, eps)
-                        if d < 0.0:
-                            continue
-                        if not count_only:
-                            out[npairs, 0] = s
-                            out[npairs, 1] = t
-                            depth[npairs] = d
-                        npairs += 1
+        for r in range(grid._overlapping(lo[s], hi[s], lo, hi, inv_h, start, items, mask, mark, s,
+                                         s + 1, found)):
+            t = found[r]
+            shared = False
+            for aa in range(3):
+                for bb in range(3):
+                    if tri[s, aa] == tri[t, bb]:
+                        shared = True
+            if shared:
+                continue
+            d = pair_depth(x, tri, s, t, eps)
+            if d < 0.0:
+                continue
+            if not count_only:
+                out[npairs, 0] = s
+                out[npairs, 1] = t
+                depth[npairs] = d
+            npairs += 1
     return npairs
 
 

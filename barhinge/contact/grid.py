@@ -7,7 +7,10 @@ cubic cells of side ``h``; cell (i, j, k) maps to the bucket
 box is entered in the buckets of all cells it overlaps.  A query visits the
 buckets of the cells its own box overlaps and tests the exact box overlap.  Two
 different cells may share a bucket and a box may be entered twice in one
-bucket; a per-query mark array drops the repeats.
+bucket; a per-query mark array drops the repeats.  Every candidate loop of
+`barhinge.contact` (the pair lists here, the tunnelling guard of
+`barhinge.contact.crossing`, the intersection search of
+`barhinge.contact.detect`) makes its queries through `_overlapping`.
 
 With ``h`` the median box extent, a box overlaps O(1) cells and a bucket holds
 O(1) boxes on a sheet whose triangles have comparable sizes, so a query costs
@@ -40,9 +43,43 @@ def triangle_boxes(x, tri, pad, lo, hi):
 
 @njit(cache=True)
 def _cells(lo, hi, inv_h):
+    """Index ranges ``(i0, j0, k0, i1, j1, k1)`` (inclusive) of the cells that the box ``lo``,
+    ``hi`` (3,) overlaps, cells of side ``1 / inv_h``."""
     return (np.int64(np.floor(lo[0] * inv_h)), np.int64(np.floor(lo[1] * inv_h)),
             np.int64(np.floor(lo[2] * inv_h)), np.int64(np.floor(hi[0] * inv_h)),
             np.int64(np.floor(hi[1] * inv_h)), np.int64(np.floor(hi[2] * inv_h)))
+
+
+@njit(cache=True, inline="always")
+def _overlapping(qlo, qhi, lo, hi, inv_h, start, items, mask, mark, stamp, first, found):
+    """The boxes ``t >= first`` of the table (`build`) that overlap the closed query box ``qlo``,
+    ``qhi`` (3,); a query box of zero extent (``qlo = qhi``) is a point.
+
+    Writes their indices into ``found`` (nb,), in the order the buckets of the query's cells
+    list them, each once, and returns how many.  ``mark`` (nb,) holds the stamp of the last
+    query that met each box; ``stamp`` must differ from every earlier query's.  ``first``: 0 to
+    meet every box, ``t + 1`` for box t's own query when each pair is wanted once.  The box
+    test is written out here, not in a helper: a call per candidate that takes the box arrays,
+    inlined or not, made `edge_edge_pairs` 15 times slower on a 5,000-node stack (likely the
+    reference counting of the arrays passed).
+    """
+    i0, j0, k0, i1, j1, k1 = _cells(qlo, qhi, inv_h)
+    nfound = 0
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            for k in range(k0, k1 + 1):
+                q = _bucket(i, j, k, mask)
+                for m in range(start[q], start[q + 1]):
+                    t = items[m]
+                    if t < first or mark[t] == stamp:
+                        continue
+                    mark[t] = stamp
+                    if (qhi[0] < lo[t, 0] or hi[t, 0] < qlo[0] or qhi[1] < lo[t, 1]
+                            or hi[t, 1] < qlo[1] or qhi[2] < lo[t, 2] or hi[t, 2] < qlo[2]):
+                        continue
+                    found[nfound] = t
+                    nfound += 1
+    return nfound
 
 
 @njit(cache=True)
@@ -95,19 +132,12 @@ def node_triangle_pairs(x, tri, lo, hi, h, start, items, mask, count_only, out):
     n = x.shape[0]
     inv_h = 1.0 / h
     mark = np.full(tri.shape[0], -1, dtype=np.int64)
+    found = np.empty(tri.shape[0], dtype=np.int64)
     npairs = 0
     for p in range(n):
-        q = _bucket(np.int64(np.floor(x[p, 0] * inv_h)), np.int64(np.floor(x[p, 1] * inv_h)),
-                    np.int64(np.floor(x[p, 2] * inv_h)), mask)
-        for s in range(start[q], start[q + 1]):
-            t = items[s]
-            if mark[t] == p:
-                continue
-            mark[t] = p
+        for r in range(_overlapping(x[p], x[p], lo, hi, inv_h, start, items, mask, mark, p, 0, found)):
+            t = found[r]
             if tri[t, 0] == p or tri[t, 1] == p or tri[t, 2] == p:
-                continue
-            if (x[p, 0] < lo[t, 0] or x[p, 0] > hi[t, 0] or x[p, 1] < lo[t, 1]
-                    or x[p, 1] > hi[t, 1] or x[p, 2] < lo[t, 2] or x[p, 2] > hi[t, 2]):
                 continue
             if not count_only:
                 out[npairs, 0] = p
@@ -152,29 +182,20 @@ def edge_edge_pairs(edges, lo, hi, h, start, items, mask, count_only, out):
     ne = edges.shape[0]
     inv_h = 1.0 / h
     mark = np.full(ne, -1, dtype=np.int64)
+    found = np.empty(ne, dtype=np.int64)
     npairs = 0
     for e in range(ne):
-        i0, j0, k0, i1, j1, k1 = _cells(lo[e], hi[e], inv_h)
         a0, a1 = edges[e, 0], edges[e, 1]
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                for k in range(k0, k1 + 1):
-                    q = _bucket(i, j, k, mask)
-                    for m in range(start[q], start[q + 1]):
-                        f = items[m]
-                        if f <= e or mark[f] == e:
-                            continue
-                        mark[f] = e
-                        b0, b1 = edges[f, 0], edges[f, 1]
-                        if a0 == b0 or a0 == b1 or a1 == b0 or a1 == b1:
-                            continue
-                        if (hi[e, 0] < lo[f, 0] or hi[f, 0] < lo[e, 0] or hi[e, 1] < lo[f, 1]
-                                or hi[f, 1] < lo[e, 1] or hi[e, 2] < lo[f, 2] or hi[f, 2] < lo[e, 2]):
-                            continue
-                        if not count_only:
-                            out[npairs, 0] = a0
-                            out[npairs, 1] = a1
-                            out[npairs, 2] = b0
-                            out[npairs, 3] = b1
-                        npairs += 1
+        for r in range(_overlapping(lo[e], hi[e], lo, hi, inv_h, start, items, mask, mark, e, e + 1,
+                                    found)):
+            f = found[r]
+            b0, b1 = edges[f, 0], edges[f, 1]
+            if a0 == b0 or a0 == b1 or a1 == b0 or a1 == b1:
+                continue
+            if not count_only:
+                out[npairs, 0] = a0
+                out[npairs, 1] = a1
+                out[npairs, 2] = b0
+                out[npairs, 3] = b1
+            npairs += 1
     return npairs
