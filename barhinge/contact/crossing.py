@@ -98,6 +98,26 @@ def _crosses(xa, xt, p, a, b, c, buf):
     return False
 
 
+def _swept_boxes(boxes, xa, xt, elements):
+    """Boxes of ``elements`` (rows of node indices) over both states ``xa`` and ``xt`` (n, 3) and
+    their hash: ``(lo, hi, h, start, items, mask)``.
+
+    ``boxes`` is `grid.triangle_boxes` or `grid.edge_boxes`; each box is the smallest holding the
+    element's boxes at both states (no pad), so that it holds the element all along the straight
+    path from one to the other.
+    """
+    m = len(elements)
+    lo, hi = np.empty((m, 3)), np.empty((m, 3))
+    lo2, hi2 = np.empty((m, 3)), np.empty((m, 3))
+    boxes(xa, elements, 0.0, lo, hi)
+    boxes(xt, elements, 0.0, lo2, hi2)
+    np.minimum(lo, lo2, out=lo)
+    np.maximum(hi, hi2, out=hi)
+    h = grid.cell_size(lo, hi)
+    start, items, mask = grid.build(lo, hi, h)
+    return lo, hi, h, start, items, mask
+
+
 @njit(cache=True)
 def _first_crossing(xa, xt, tri, lo, hi, h, start, items, mask):
     n = xa.shape[0]
@@ -121,16 +141,7 @@ def _first_crossing(xa, xt, tri, lo, hi, h, start, items, mask):
 
 def first_crossing(xa: np.ndarray, xt: np.ndarray, faces: np.ndarray) -> tuple[int, int]:
     """``(node, triangle)`` of a crossing between states ``xa`` and ``xt`` (n, 3), or (-1, -1)."""
-    nt = len(faces)
-    lo, hi = np.empty((nt, 3)), np.empty((nt, 3))
-    lo2, hi2 = np.empty((nt, 3)), np.empty((nt, 3))
-    grid.triangle_boxes(xa, faces, 0.0, lo, hi)
-    grid.triangle_boxes(xt, faces, 0.0, lo2, hi2)
-    np.minimum(lo, lo2, out=lo)
-    np.maximum(hi, hi2, out=hi)
-    h = grid.cell_size(lo, hi)
-    start, items, mask = grid.build(lo, hi, h)
-    p, t = _first_crossing(xa, xt, faces, lo, hi, h, start, items, mask)
+    p, t = _first_crossing(xa, xt, faces, *_swept_boxes(grid.triangle_boxes, xa, xt, faces))
     return int(p), int(t)
 
 
@@ -217,16 +228,7 @@ def first_edge_crossing(xa: np.ndarray, xt: np.ndarray, edges: np.ndarray) -> tu
     """``(edge, edge)`` (rows of ``edges``, (ne, 2)) of an edge passing through another between
     states ``xa`` and ``xt`` (n, 3), or (-1, -1).  Broad phase: the boxes of the edges over both
     states in the hash of `barhinge.contact.grid`."""
-    ne = len(edges)
-    lo, hi = np.empty((ne, 3)), np.empty((ne, 3))
-    lo2, hi2 = np.empty((ne, 3)), np.empty((ne, 3))
-    grid.edge_boxes(xa, edges, 0.0, lo, hi)
-    grid.edge_boxes(xt, edges, 0.0, lo2, hi2)
-    np.minimum(lo, lo2, out=lo)
-    np.maximum(hi, hi2, out=hi)
-    h = grid.cell_size(lo, hi)
-    start, items, mask = grid.build(lo, hi, h)
-    e, f = _first_edge_crossing(xa, xt, edges, lo, hi, h, start, items, mask)
+    e, f = _first_edge_crossing(xa, xt, edges, *_swept_boxes(grid.edge_boxes, xa, xt, edges))
     return int(e), int(f)
 
 
