@@ -99,10 +99,17 @@ MOLLIFIER = 1e-3
 
 
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
-def closest(x, a0, a1, b0, b1):
-    """Closest-point parameters (s, t) of edges (a0, a1) and (b0, b1) (Ericson 2005, 5.1.9).
+def _gram(x, a0, a1, b0, b1):
+    """Gram entries of edges (a0, a1) and (b0, b1): with ``u = x_a1 - x_a0``, ``v = x_b1 - x_b0``,
+    ``w = x_a0 - x_b0``, the tuple ``(a, e, b, c, f, den, sn, tn)`` of ``a = u . u``, ``e = v . v``,
+    ``b = u . v``, ``c = u . w``, ``f = v . w``, ``den = a e - b^2`` (= |u x v|^2) and the
+    numerators ``sn = b f - c e``, ``tn = a f - b c`` of the unclamped closest-point parameters
+    ``s = sn / den``, ``t = tn / den``.
 
-    Also returns u . u, v . v, u . v and c = |u x v|^2 (the Gram determinant).
+    The first test of a pair (`_interior`) computes them once for both of its parts; `closest`
+    computes them again for the pairs that pass it.  Passing the test's entries on instead
+    changed the last bit of 126 of the energies of 3,000 random pairs: the compiler fuses the
+    products into FMAs (``fastmath={"contract"}``) differently in the two places.
     """
     ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
     vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
@@ -112,10 +119,19 @@ def closest(x, a0, a1, b0, b1):
     bb = ux * vx + uy * vy + uz * vz
     cc = ux * wx + uy * wy + uz * wz
     ff = vx * wx + vy * wy + vz * wz
-    den = aa * ee - bb * bb
+    return aa, ee, bb, cc, ff, aa * ee - bb * bb, bb * ff - cc * ee, aa * ff - bb * cc
+
+
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def closest(x, a0, a1, b0, b1):
+    """Closest-point parameters (s, t) of edges (a0, a1) and (b0, b1) (Ericson 2005, 5.1.9).
+
+    Also returns u . u, v . v, u . v and c = |u x v|^2 (the Gram determinant).
+    """
+    aa, ee, bb, cc, ff, den, sn, _ = _gram(x, a0, a1, b0, b1)
     s = 0.0
     if den > 1e-14 * aa * ee:
-        s = min(1.0, max(0.0, (bb * ff - cc * ee) / den))
+        s = min(1.0, max(0.0, sn / den))
     t = (bb * s + ff) / ee
     if t < 0.0:
         t = 0.0
@@ -137,39 +153,21 @@ def _offset(x, pairs, i):
     return r0, r1, r2, s, t, aa, ee, bb, den
 
 
-
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
-def _numerators(x, pairs, i):
-    """Gram entries ``a = u . u``, ``e = v . v``, ``den = a e - (u . v)^2`` of pair i and the
-    numerators ``sn = b f - c e``, ``tn = a f - b c`` of its unclamped closest-point parameters
-    ``s = sn / den``, ``t = tn / den`` (`closest`)."""
-    a0, a1, b0, b1 = pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3]
-    ux, uy, uz = x[a1, 0] - x[a0, 0], x[a1, 1] - x[a0, 1], x[a1, 2] - x[a0, 2]
-    vx, vy, vz = x[b1, 0] - x[b0, 0], x[b1, 1] - x[b0, 1], x[b1, 2] - x[b0, 2]
-    wx, wy, wz = x[a0, 0] - x[b0, 0], x[a0, 1] - x[b0, 1], x[a0, 2] - x[b0, 2]
-    aa = ux * ux + uy * uy + uz * uz
-    ee = vx * vx + vy * vy + vz * vz
-    bb = ux * vx + uy * vy + uz * vz
-    cc = ux * wx + uy * wy + uz * wz
-    ff = vx * wx + vy * wy + vz * wz
-    return aa, ee, aa * ee - bb * bb, bb * ff - cc * ee, aa * ff - bb * cc
-
-
-@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
-def _crossing(x, pairs, i):
-    """Whether the closest points of pair i lie strictly inside both edges, tested on the
-    parameters' numerators (no division, no square root: most candidate pairs of a flat stack
-    meet end node to end node and stop here)."""
-    aa, ee, den, sn, tn = _numerators(x, pairs, i)
+def _crossing(g):
+    """Whether the closest points of a pair lie strictly inside both edges, tested on the
+    parameters' numerators of its Gram entries ``g`` (`_gram`; no division, no square root: most
+    candidate pairs of a flat stack meet end node to end node and stop here)."""
+    aa, ee, _, _, _, den, sn, tn = g
     return den > 1e-14 * aa * ee and 0.0 < sn < den and 0.0 < tn < den
 
 
 @njit(cache=True, inline="never", error_model="numpy", fastmath={"contract"})
-def _out_of_dead_zones(x, pairs, prm, i):
+def _out_of_dead_zones(prm, i, g):
     """For a pair that passed `_crossing`: whether its parameters s and t lie in (sigma_a / 2,
     1 - sigma_a / 2) and (sigma_b / 2, 1 - sigma_b / 2), out of the fades' dead zones.  Out of
     line: inlined into the test of every pair, it made that test 2.5 times slower."""
-    _, _, den, sn, tn = _numerators(x, pairs, i)
+    den, sn, tn = g[5], g[6], g[7]
     ha = 0.5 * prm[i, 1] * den
     hb = 0.5 * prm[i, 2] * den
     return ha < sn < den - ha and hb < tn < den - hb
@@ -179,7 +177,8 @@ def _out_of_dead_zones(x, pairs, prm, i):
 def _interior(x, pairs, prm, i):
     """Whether the energy acts on pair i at all: its closest points inside both edges and out of
     the fades' dead zones (module doc)."""
-    return _crossing(x, pairs, i) and _out_of_dead_zones(x, pairs, prm, i)
+    g = _gram(x, pairs[i, 0], pairs[i, 1], pairs[i, 2], pairs[i, 3])
+    return _crossing(g) and _out_of_dead_zones(prm, i, g)
 
 
 #: Direction coefficients sigma_mk of the parameters s (m = 0) and t (m = 1) (module doc).
