@@ -973,7 +973,8 @@ def _weakly_held(x, held, components):
     singular: the bar-and-hinge one may factor, the
     stress-free shell's does not (``SingularSystemError`` at a refinement).
     The motions whose restraint is below :data:`WEAK_SUPPORT_TOL` get
-    components chosen as ``minimal_supports`` does (largest motion first).
+    components chosen as ``minimal_supports`` chooses them
+    (``barhinge.solvers.rigid.greedy_supports``: largest motion first).
 
     Parameters
     ----------
@@ -993,31 +994,19 @@ def _weakly_held(x, held, components):
     restraint : ndarray, shape (k,)
         Their relative restraint (singular values over the largest).
     """
-    from barhinge.solvers.rigid import rigid_modes
+    from barhinge.solvers.rigid import greedy_supports, rigid_modes
 
     n = x.shape[0]
     basis = rigid_modes(x, components)
-    rows = np.flatnonzero(np.asarray(held, bool).ravel())
-    extra = np.zeros(3 * n, bool)
+    held = np.asarray(held, bool).ravel()
+    rows = np.flatnonzero(held)
     if rows.size == 0:
-        return extra.reshape(n, 3), np.zeros((3 * n, 0)), np.zeros(0)
+        return np.zeros((n, 3), bool), np.zeros((3 * n, 0)), np.zeros(0)
     _, s, vt = np.linalg.svd(basis[rows], full_matrices=True)
     s_all = np.concatenate([s, np.zeros(basis.shape[1] - s.size)])
     weak = s_all <= WEAK_SUPPORT_TOL * max(s_all[0], 1e-300)
     motions = basis @ vt[weak].T
-    null = motions.copy()
-    while null.shape[1] > 0:
-        weight = np.linalg.norm(null, axis=1)
-        weight[rows] = 0.0
-        weight[extra] = 0.0
-        i = int(np.argmax(weight))
-        if weight[i] <= 1e-12:
-            break
-        extra[i] = True
-        row = null[i] / np.linalg.norm(null[i])
-        q, _ = np.linalg.qr(np.column_stack([row, np.eye(null.shape[1])]))
-        null = null @ q[:, 1:null.shape[1]]
-    return extra.reshape(n, 3), motions, s_all[weak] / max(s_all[0], 1e-300)
+    return greedy_supports(motions, held).reshape(n, 3), motions, s_all[weak] / max(s_all[0], 1e-300)
 
 
 def _works_on_free_motion(X, f, supports, rtol: float = 1e-8, rank_tol: float = WEAK_SUPPORT_TOL) -> bool:

@@ -125,10 +125,36 @@ def minimal_supports(x: np.ndarray, fixed: np.ndarray | None = None,
         null = basis @ vt[rank:].T
     else:
         null = basis
-    extra = np.zeros(3 * n, bool)
+    return greedy_supports(null, fixed.reshape(-1)).reshape(n, 3)
+
+
+def greedy_supports(motions: np.ndarray, held: np.ndarray) -> np.ndarray:
+    """Components that remove the given motions, chosen one at a time (module docstring, steps 2-3).
+
+    Each step fixes the component that the remaining motions move most (the
+    longest row; ties go to the lowest index) and projects its direction out
+    of them, until no motion is left or none moves a component that is not
+    yet fixed by more than 1e-12 (the longest such row).  `minimal_supports`
+    removes with it the rigid motions the user's supports leave free.
+
+    Parameters
+    ----------
+    motions : ndarray, shape (3 n, k)
+        Orthonormal columns: the motions to remove (displacement components
+        ``3 i + a`` of node i, axis a).
+    held : ndarray of bool, shape (3 n,)
+        Components already fixed; none of them is chosen.
+
+    Returns
+    -------
+    ndarray of bool, shape (3 n,)
+        The chosen components, at most k.
+    """
+    null = motions
+    extra = np.zeros(motions.shape[0], bool)
     while null.shape[1] > 0:
         weight = np.linalg.norm(null, axis=1)
-        weight[fixed_rows] = 0.0
+        weight[held] = 0.0
         weight[extra] = 0.0
         i = int(np.argmax(weight))
         if weight[i] <= 1e-12:
@@ -138,7 +164,7 @@ def minimal_supports(x: np.ndarray, fixed: np.ndarray | None = None,
         row = null[i] / np.linalg.norm(null[i])
         q, _ = np.linalg.qr(np.column_stack([row, np.eye(null.shape[1])]))
         null = null @ q[:, 1:null.shape[1]]
-    return extra.reshape(n, 3)
+    return extra
 
 
 def check_balanced(x: np.ndarray, forces: np.ndarray, scale: float, rtol: float = 1e-8,
