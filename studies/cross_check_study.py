@@ -162,40 +162,15 @@ def pattern_point(point: dict) -> dict:
 
 def strip_point(point: dict) -> dict:
     """The hinged plate strip of the closed-form anchor (nu = 0, line load across the crease)."""
-    import barhinge as bh
-    from barhinge.pattern import CreasePattern
-    from studies.crosscheck import cross_check
+    from studies.crosscheck import cross_check, hinged_strip
 
     g = point["strip"]
     L, W = g["length"], g["width"]
     nx, ny = g["cells"]
-    xs, ys = np.linspace(0, L, nx + 1), np.linspace(0, W, ny + 1)
-    V = np.array([(x, y) for x in xs for y in ys])
-    node = lambda i, j: i * (ny + 1) + j  # noqa: E731
-    E, A = [], []
-    for i in range(nx + 1):
-        for j in range(ny):
-            E.append((node(i, j), node(i, j + 1)))
-            A.append("B" if i in (0, nx) else ("V" if i == nx // 2 else "F"))
-    for i in range(nx):
-        for j in range(ny + 1):
-            E.append((node(i, j), node(i + 1, j)))
-            A.append("B" if j in (0, ny) else "F")
-    F = [[node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)] for i in range(nx) for j in range(ny)]
-    mesh = bh.triangulate(CreasePattern(V, E, A, np.where(np.array(A) == "V", 1.0, 0.0), F).validate())
     m = point["material"]
     lstar = g["crease_scale"] * W
-    paper = bh.PhysicalStiffness(E=m["E"], nu=0.0, t=m["t"], crease_length_scale=lstar)
-    x = mesh.vertices
-    ends = np.flatnonzero(np.isclose(x[:, 0], 0) | np.isclose(x[:, 0], L))
-    scene = bh.Scene(mesh, stiffness=paper, terms=("bars", "fold_hinges", "facet_hinges"), percent=0.0,
-                     supports=[(int(i), "z") for i in ends])
-    mid = np.flatnonzero(np.isclose(x[:, 0], L / 2))
-    mid = mid[np.argsort(x[mid, 1])]
     P = 1e-6
-    f = np.zeros((mesh.n_vertices, 3))
-    f[mid, 2] = -P / ny
-    f[mid[[0, -1]], 2] = -P / (2 * ny)
+    scene, f, paper = hinged_strip(L, W, (nx, ny), E=m["E"], t=m["t"], crease_length_scale=lstar, force=P)
     check = cross_check(scene, {"mid": f}, levels=point["levels"])
     case = check.cases["mid"]
     k = paper.D / lstar

@@ -22,41 +22,10 @@ from studies import crosscheck as cc
 TERMS = ("bars", "fold_hinges", "facet_hinges")
 
 
-def strip(L, W, nx, ny):
-    """Flat L x W strip of nx x ny square-ish cells, a V crease across it at x = L / 2."""
-    xs, ys = np.linspace(0, L, nx + 1), np.linspace(0, W, ny + 1)
-    V = np.array([(x, y) for x in xs for y in ys])
-
-    def node(i, j):
-        return i * (ny + 1) + j
-
-    E, A = [], []
-    for i in range(nx + 1):
-        for j in range(ny):
-            E.append((node(i, j), node(i, j + 1)))
-            A.append("B" if i in (0, nx) else ("V" if i == nx // 2 else "F"))
-    for i in range(nx):
-        for j in range(ny + 1):
-            E.append((node(i, j), node(i + 1, j)))
-            A.append("B" if j in (0, ny) else "F")
-    F = [[node(i, j), node(i + 1, j), node(i + 1, j + 1), node(i, j + 1)] for i in range(nx) for j in range(ny)]
-    angles = np.where(np.array(A) == "V", 1.0, 0.0)
-    return bh.triangulate(CreasePattern(V, E, A, angles, F).validate())
-
-
 def strip_case(nx, ny, crease_scale, L=1.0, W=0.25, P=1e-6):
-    """Simply supported strip (z held on both ends), a line load P across the crease."""
-    mesh = strip(L, W, nx, ny)
-    paper = bh.PhysicalStiffness(E=1e3, nu=0.0, t=0.01, crease_length_scale=crease_scale)
-    x = mesh.vertices
-    ends = np.flatnonzero(np.isclose(x[:, 0], 0) | np.isclose(x[:, 0], L))
-    scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.0, supports=[(int(i), "z") for i in ends])
-    mid = np.flatnonzero(np.isclose(x[:, 0], L / 2))
-    mid = mid[np.argsort(x[mid, 1])]
-    f = np.zeros((mesh.n_vertices, 3))
-    f[mid, 2] = -P / ny
-    f[mid[[0, -1]], 2] = -P / (2 * ny)  # the consistent nodal loads of a uniform line load
-    return scene, f, paper
+    """Simply supported strip (z held on both ends), a line load P across the crease
+    (`studies.crosscheck.hinged_strip`, the scene of the study's closed-form anchor)."""
+    return cc.hinged_strip(L, W, (nx, ny), E=1e3, t=0.01, crease_length_scale=crease_scale, force=P)
 
 
 @pytest.fixture(scope="module")
