@@ -23,7 +23,7 @@ if str(ROOT) not in sys.path:  # the in-process worker imports tests.studies_fix
 from dask.distributed import LocalCluster  # noqa: E402
 
 from studies.registry import load_study  # noqa: E402
-from studies.runner import run_study  # noqa: E402
+from studies.runner import ProcessExecutor, run_study  # noqa: E402
 from tests import studies_fixture as fx  # noqa: E402
 
 N_POINTS = 2 * fx.QUICK_CONFIG["levels"]
@@ -64,7 +64,7 @@ def test_dask_local_and_process_paths_give_identical_numbers(cluster, tmp_path):
     assert dask["provenance"]["cache"]["computed"] == N_POINTS
 
     jobs = run_cli(tmp_path / "jobs", "--jobs", "2")
-    assert jobs["provenance"]["executor"] == "processes(2)"
+    assert jobs["provenance"]["executor"] == ProcessExecutor(2).label  # "processes(2, 1 thread each)" here
 
     assert numbers(dask) == numbers(local)
     assert numbers(jobs) == numbers(local)

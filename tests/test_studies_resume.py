@@ -26,7 +26,7 @@ if str(ROOT) not in sys.path:  # the fixture is imported as tests.studies_fixtur
 
 from studies.cache import PointCache, atomic_write_text  # noqa: E402
 from studies.registry import load_study  # noqa: E402
-from studies.runner import main, run_study  # noqa: E402
+from studies.runner import ProcessExecutor, main, run_study  # noqa: E402
 from tests import studies_fixture as fx  # noqa: E402
 
 LEVELS, DELAY = 6, 0.2  # 2 x 6 points of 0.2 s each
@@ -117,7 +117,7 @@ def test_sigterm_with_local_processes_stops_workers_and_resumes(tmp_path, uninte
     assert done.returncode == 0, done.stderr
     doc = read(tmp_path)
     assert doc["provenance"]["cache"]["hits"] == n_before
-    assert doc["provenance"]["executor"] == "processes(2)"
+    assert doc["provenance"]["executor"] == ProcessExecutor(2).label  # "processes(2, 1 thread each)" here
     assert numbers(doc) == numbers(uninterrupted)
 
 
