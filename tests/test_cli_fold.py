@@ -286,7 +286,10 @@ def test_ctrl_c_writes_the_state_reached(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "barhinge", "fold", VERTEX, "--solver", "explicit", "--tol", "1e-300",
          "--max-steps", "1000000000", "-o", str(out)],
-        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        # as in a terminal: a suite started in the background by a non-interactive shell ignores
+        # SIGINT, and a child that inherits that ignores the Ctrl-C the test sends
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     err = []
     reader = threading.Thread(target=lambda: err.extend(iter(lambda: proc.stderr.read(1), "")), daemon=True)
     reader.start()
@@ -297,8 +300,8 @@ def test_ctrl_c_writes_the_state_reached(tmp_path):
             time.sleep(0.05)
         time.sleep(0.5)
         proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=120)  # a Ctrl-C that is lost fails here, not by hanging the suite
         stdout = proc.stdout.read()
-        proc.wait(timeout=120)
     finally:
         proc.kill()
     reader.join(timeout=10)
