@@ -94,6 +94,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .penalty import store_blocks
+
 #: Mollifier threshold relative to |u_0|^2 |v_0|^2 (Li et al. 2020, mollified edge-edge barrier).
 MOLLIFIER = 1e-3
 
@@ -494,9 +496,4 @@ def hessian_values(x, pairs, prm, k, delta, vals):
                     val += phi * hpsi + gphi[a_] * gpsi[b_] + gpsi[a_] * gphi[b_]
                 hd[a_, b_] = val
                 hd[b_, a_] = val
-        for qa in range(4):
-            for qb in range(4):
-                base = o144 + 9 * (4 * qa + qb)
-                for sa in range(3):
-                    for sb in range(3):
-                        vals[base + 3 * sa + sb] = hd[3 * qa + sa, 3 * qb + sb]
+        store_blocks(vals, o144, hd)

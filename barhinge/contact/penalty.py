@@ -58,6 +58,22 @@ _DIR0 = np.array([2, 2, 3, 3, -1, -1, -1], dtype=np.int64)
 _DIR1 = np.array([3, -1, -1, -1, -1, -1, -1], dtype=np.int64)
 
 
+@njit(cache=True, inline="always")
+def store_blocks(vals, o144, hd):
+    """Write a pair's dense (12, 12) Hessian ``hd`` into ``vals[o144:o144 + 144]`` as 4 x 4 node blocks.
+
+    The layout of every four-node contact term's Hessian values (node-triangle
+    here, edge-edge in `barhinge.contact.edges`): block (qa, qb) of the pair's
+    nodes at ``o144 + 9 (4 qa + qb)``, its 3 x 3 entries row by row.
+    """
+    for qa in range(4):
+        for qb in range(4):
+            base = o144 + 9 * (4 * qa + qb)
+            for sa in range(3):
+                for sb in range(3):
+                    vals[base + 3 * sa + sb] = hd[3 * qa + sa, 3 * qb + sb]
+
+
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def closest(px, py, pz, ax, ay, az, bx, by, bz, cx, cy, cz):
     """Closest point of triangle (a, b, c) to p (Ericson 2005, sec. 5.1.5).
@@ -325,12 +341,7 @@ def hessian_values(x, pairs, k, delta, vals):
                 v = fp * h + fpp * gd[a_] * gd[b_]
                 hd[a_, b_] = v
                 hd[b_, a_] = v
-        for qa in range(4):
-            for qb in range(4):
-                base = o144 + 9 * (4 * qa + qb)
-                for sa in range(3):
-                    for sb in range(3):
-                        vals[base + 3 * sa + sb] = hd[3 * qa + sa, 3 * qb + sb]
+        store_blocks(vals, o144, hd)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
