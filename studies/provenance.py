@@ -96,12 +96,16 @@ def git_state(repo: Path, exclude: Path | None = None) -> dict[str, Any]:
     }
 
 
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask where the system has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
 def machine() -> dict[str, Any]:
     """Describe the machine: platform, processor, Python, CPU counts."""
-    try:
-        usable = len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        usable = os.cpu_count()
     return {
         "platform": platform.platform(),
         "machine": platform.machine(),
@@ -109,7 +113,7 @@ def machine() -> dict[str, Any]:
         "python": sys.version.split()[0],
         "python_implementation": platform.python_implementation(),
         "cpu_count": os.cpu_count(),
-        "cpu_usable": usable,
+        "cpu_usable": usable_cpus(),
     }
 
 

@@ -151,18 +151,10 @@ class SerialExecutor:
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
-def usable_cpus() -> int:
-    """CPUs this process may run on (its affinity mask where the system has one)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
 class ProcessExecutor:
     """Computes points in ``jobs`` local processes (spawned, so fork-safe).
 
-    Each worker's numerical libraries get ``max(1, usable_cpus() // jobs)``
+    Each worker's numerical libraries get ``max(1, provenance.usable_cpus() // jobs)``
     threads (`THREAD_VARIABLES` in the workers' environment, from their
     start; a variable the caller has set is left as it is).  Left at their
     defaults, every worker's OpenBLAS and OpenMP pools take every core:
@@ -175,7 +167,7 @@ class ProcessExecutor:
 
     def __init__(self, jobs: int):
         self.jobs = jobs
-        self.threads = max(1, usable_cpus() // jobs)
+        self.threads = max(1, provenance.usable_cpus() // jobs)
         self.label = f"processes({jobs}, {self.threads} thread{'s' if self.threads > 1 else ''} each)"
         self.pool: ProcessPoolExecutor | None = None
         self._saved_env: dict[str, str | None] = {}

@@ -332,7 +332,7 @@ def test_timed_study_runs_its_points_in_this_process_whatever_jobs_asks(tmp_path
 
 
 def test_process_workers_share_the_cores_one_thread_pool_each(monkeypatch):
-    """Each of N workers gets usable_cpus() // N threads (at least 1); a variable the caller set is kept."""
+    """Each of N workers gets provenance.usable_cpus() // N threads (at least 1); a variable the caller set is kept."""
     import studies.runner as runner
 
     monkeypatch.setenv("MKL_NUM_THREADS", "3")
@@ -341,7 +341,7 @@ def test_process_workers_share_the_cores_one_thread_pool_each(monkeypatch):
     before = dict(os.environ)
     with runner.ProcessExecutor(2) as ex:
         got = [r for _, r, _ in ex.run("tests.studies_fixture", "thread_env_point", [(0, {}), (1, {})])]
-    share = str(max(1, runner.usable_cpus() // 2))
+    share = str(max(1, provenance.usable_cpus() // 2))
     for r in got:
         assert r["pid"] != os.getpid()
         assert r["env"] == {"OMP_NUM_THREADS": share, "OPENBLAS_NUM_THREADS": share,
