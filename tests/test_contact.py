@@ -215,6 +215,9 @@ def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one_as_a_fol
 
     m = bh.Model(bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0))
     x = m.from_pattern_units(r.positions)
+    # the fold is flat (180 deg): a fresh model cannot tell +180 from -180 deg, so it
+    # takes the branches the solve ended on, as any state certified after a solve does
+    m.hinge_state = np.array(r.fold_angles[m.hinge_edges])
     inter = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
     cert = certify(m, x, tol=1e-6, intersections=inter)
     # the equilibrium verdict stays the residual's; the fold verdict is refused

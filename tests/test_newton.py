@@ -261,3 +261,23 @@ def test_loose_intermediate_stages_reach_the_same_equilibrium_in_fewer_iteration
     alpha = np.array([h["alpha"] for h in loose.history])
     assert (alpha[shifts == 0.0] <= 1.0).all() and (alpha >= 0.0).all()
     assert (shifts[alpha > 1.0] > 0.0).all()
+
+
+def test_a_final_stage_past_step_tol_gets_more_iterations_instead_of_a_halved_step():
+    """The last stage resolves the decades below step_tol as well (module doc, Continuation).
+
+    The flapping bird at 50 %, whole first step: the corrector passes 1e-2
+    after 9 iterations and reaches 1e-10 after 16.  With ``max_iter = 12`` a
+    final stage that reached step_tol continues for another 12 instead of
+    being rejected and halved (which then took 3 stages).
+    """
+    model = bh.Model(bh.Scene(bh.load(BIRD), percent=0.5))
+    whole = newton.solve(model, first_step=1.0)
+    final = [h["residual"] for h in whole.history if h["t"] == 1.0]
+    passed = next(i for i, r in enumerate(final) if r <= newton.STEP_TOL)
+    assert whole.steps == 1 and passed <= 12 < whole.iterations <= 24
+    capped = newton.solve(bh.Model(bh.Scene(bh.load(BIRD), percent=0.5)), first_step=1.0, max_iter=12)
+    assert capped.converged and capped.residual <= 1e-10
+    assert capped.steps == 1 and capped.iterations == whole.iterations
+    size = pattern_size(bh.Scene(bh.load(BIRD)))
+    np.testing.assert_allclose(capped.x, whole.x, atol=1e-9 * size)

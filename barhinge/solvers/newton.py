@@ -52,7 +52,13 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
 * **Continuation**: the first step tries the whole way on meshes of fewer
   than 1,000 nodes and a quarter of it on larger ones (``first_step``,
   `default_first_step`); a corrector that does not converge in ``max_iter``
-  iterations is rejected and the step halved; a step that converged within
+  iterations is rejected and the step halved, except that a final stage
+  (``t = 1``) that got below ``step_tol``, where an intermediate stage would
+  have been accepted, gets ``max_iter`` more iterations for the decades down
+  to ``tol`` (polygami.svg at 50 %, 2,056 nodes, quarter first step: a
+  final stage was rejected at 5.3e-4 after its 40 iterations, and the
+  halved stages back to ``t = 1`` took 47 more; 297 iterations in all
+  before, 207 with this rule); a step that converged within
   1e-6 (`POLISH_TOL`) in at most ``fast_iter`` iterations doubles the next
   one.  A stage accepted loosely does not: its count to 1e-2 says little of
   how hard it was (on polygami.svg at 25 %, 2,056 nodes, the first quarter
@@ -592,6 +598,12 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: in
                 # at the stalled state, they release the deformation they held
                 run.floor = None
                 xs, ok, its, rel_s = run.correct(xs, stage_tol, max_iter)
+            if final and not ok and run.floor is None and rel_s <= step_tol:
+                # the final stage resolves the decades below step_tol too, where an
+                # intermediate stage stops (module doc, Continuation): one that got as far
+                # as an intermediate stage is accepted gets max_iter more iterations
+                xs, ok, its_more, rel_s = run.correct(xs, stage_tol, max_iter)
+                its += its_more
             if not ok and run.floor is not None:
                 fatal, stall = _stall_cause(
                     prob, xs, model, run.floor, tol if final else step_tol,
