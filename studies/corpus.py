@@ -11,7 +11,7 @@ gives up; `barhinge.solvers.auto`), with the Origami Simulator preset
 using GPU computation", Origami^7, pp. 1151-1166: EA = 20, creases 0.7 L0, face
 springs 0.2; `barhinge.OrigamiSimulator`) at fold percents 25, 50, 75 and 100 %.
 Each fold has a time limit (``time_limit`` s of wall time, all attempts together;
-the first attempt may spend half of it, `barhinge.solvers.auto.FIRST_SHARE`).
+the first attempt may spend a third of it, `barhinge.solvers.auto.FIRST_SHARE`).
 
 Every fold ends with the certificate of `barhinge.certificate`: the relative
 residual on the free components (over a force scale that no single element
@@ -85,7 +85,7 @@ CONFIG = {
     "patterns": "all",
     "percents": [0.25, 0.5, 0.75, 1.0],
     "tol": 1e-8,
-    "time_limit": 20.0,
+    "time_limit": 30.0,
     "thumbnail_px": 312,
 }
 QUICK_CONFIG = {

@@ -61,16 +61,21 @@ Time limit
 ----------
 With ``time_limit`` the attempt running when the total time is spent stops
 and the rest are skipped.  The first attempt may spend only `FIRST_SHARE`
-(half) of the limit when others follow: on sheets of 1,000 to 3,000 nodes
-Newton's continuation can creep through indefinite tangents for the whole
-limit where relaxation + Newton converges in a few seconds.  Measured in the
-corpus study (issue 17; two folds at a time, one thread each): at a 20 s
-limit with this share, relaxation + Newton certified 9 folds that Newton
-had not finished in its 10 s (helloworld.svg at 100 % in 1.1 s,
-BoxPleatSkipOneWave at 50-100 % in 7-9 s, HexTriFlatFoldableTess at 75 %,
-polygami.svg at 100 %), 279 of 300 folds in all against 269 with a 10 s
-limit and no share; the slowest fold Newton certified took 9.8 s
-(BoxPleatInOutWave at 75 %, 2,601 nodes).  The deadline is checked at every state an attempt
+(a third) of the limit when others follow: on sheets of 1,000 to 3,000
+nodes Newton's continuation can creep through indefinite tangents for the
+whole limit where relaxation + Newton converges in 10 to 20 s.  Measured in
+the corpus study (issue 17; two folds at a time, one thread each): at a
+20 s limit with half of it for Newton, relaxation + Newton certified 9
+folds that Newton had not finished in its 10 s (helloworld.svg at 100 % in
+1.1 s, BoxPleatSkipOneWave at 50-100 % in 7-9 s, HexTriFlatFoldableTess at
+75 %, polygami.svg at 100 %), 279 of 300 folds in all against 269 with a
+10 s limit and no share; the slowest fold Newton certified took 9.8 s
+(BoxPleatInOutWave at 75 %, 2,601 nodes).  With a third of a 30 s limit
+Newton keeps its 10 s and relaxation + Newton gets 20: in a trial on the
+folds that had failed, it certified origamisimulator.svg at 75 and 100 %
+(10.0 and 10.6 s), polygami.svg at 75 % (15.6 s), Tri-Wing_Boomerang_Tiling
+at 75 % (16.8 s) and BoxPleatTessellation at 75 % (18.9 s), none of which
+it finishes in 10 s.  The deadline is checked at every state an attempt
 reports (every Newton iteration, relaxation chunk and explicit check) and, in
 the main thread of a process on a system with POSIX interval timers, also by
 a one-shot ``SIGALRM`` timer armed for the deadline (`signal.setitimer`), whose
@@ -119,7 +124,7 @@ _FAIL_FAST = 1.0 / 64.0
 
 #: Fraction of a finite time limit the first attempt may spend when others follow (module doc,
 #: Time limit).
-FIRST_SHARE = 0.5
+FIRST_SHARE = 1.0 / 3.0
 
 #: Nodes from which the first Newton attempt starts with a quarter of the fold (`first_step`).
 LARGE_MESH = 400
