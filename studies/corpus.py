@@ -11,7 +11,8 @@ gives up; `barhinge.solvers.auto`), with the Origami Simulator preset
 using GPU computation", Origami^7, pp. 1151-1166: EA = 20, creases 0.7 L0, face
 springs 0.2; `barhinge.OrigamiSimulator`) at fold percents 25, 50, 75 and 100 %.
 Each fold has a time limit (``time_limit`` s of wall time, all attempts together;
-the first attempt may spend a third of it, `barhinge.solvers.auto.FIRST_SHARE`).
+the first attempt may spend a third of it, `barhinge.solvers.auto.FIRST_SHARE`;
+the value and why: `CONFIG`).
 
 Every fold ends with the certificate of `barhinge.certificate`: the relative
 residual on the free components (over a force scale that no single element
@@ -81,11 +82,16 @@ CERTIFIED_GOAL = 0.95
 #: Seconds for loading, triangulating and folding the whole corpus (issue 17's goal).
 TIME_GOAL_S = 600.0
 
+#: ``time_limit``: seconds per fold, all attempts together.  Chosen so that the whole study
+#: stays inside `TIME_GOAL_S` on two workers: at 30 s the study took 476 s and certified
+#: 284 folds; relaxation + Newton certifies BoxPleatTessellation.fold (11,250 triangles) at
+#: 50, 75 and 100 % in 20.6 to 23.6 s (two folds at a time, one thread each), more than the
+#: 20 s its two thirds of 30 s leave it, and 40 s leaves it 26.7.
 CONFIG = {
     "patterns": "all",
     "percents": [0.25, 0.5, 0.75, 1.0],
     "tol": 1e-8,
-    "time_limit": 30.0,
+    "time_limit": 40.0,
     "thumbnail_px": 312,
 }
 QUICK_CONFIG = {
