@@ -35,9 +35,10 @@ certified equilibria (the goal of issue 17); ``every_failure_diagnosed``
 non-empty reason or error message); ``no_crash`` (robustness): no fold
 crashes; ``study_time`` (performance): the whole study (load, triangulation,
 every fold and its thumbnail) takes at most 600 s of wall time on the
-runner's executor (``--jobs 2`` on this 2-core machine: two folds at a
-time, one thread each, `studies.runner.ProcessExecutor`; not checked when
-points come from the cache); ``certified_but_self_intersecting``
+runner's executor (``--jobs 2`` on this 2-core machine: two patterns at a
+time, the largest sheets first (`largest_first`), one thread each,
+`studies.runner.ProcessExecutor`; not checked when points come from the
+cache); ``certified_but_self_intersecting``
 (limitation): how many certified folds pass through themselves (the model has
 no contact unless a scene names it, as Origami Simulator's; such an
 equilibrium is no valid fold, `barhinge.certificate.Certificate.valid_fold`).  The folds that are not certified are
@@ -129,6 +130,32 @@ def points(config: dict) -> list[dict]:
     """One point per pattern file (every percent folded from one load)."""
     keys = ("percents", "tol", "time_limit", "thumbnail_px")
     return [{"pattern": f, **{k: config[k] for k in keys}} for f in pattern_files(config)]
+
+
+def largest_first(pts: list[dict]) -> list[int]:
+    """Indices of ``pts``, the largest sheet first (vertices of the pattern as read, ties by name).
+
+    The runner's workers take points in the order given, so with the longest
+    folds started first the workers finish nearly together (longest
+    processing time first: Graham 1969, "Bounds on multiprocessing timing
+    anomalies", SIAM J. Appl. Math. 17(2), 416-429).  In name order the
+    last worker finished 154 s after the other in the corpus run at 40 s per
+    fold (a simulation of the two workers from the measured point times:
+    569 s, against 492 s with the largest sheets first).  Reading every
+    pattern costs about 6 s; a file that cannot be read sorts last (its
+    point reports the error).
+    """
+    import barhinge as bh
+
+    sizes = []
+    for pt in pts:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                sizes.append(bh.load(_root() / pt["pattern"]).n_vertices)
+        except Exception:  # the point itself reports why the file cannot be read
+            sizes.append(-1)
+    return sorted(range(len(pts)), key=lambda i: (-sizes[i], pts[i]["pattern"]))
 
 
 def _fold_row(bh, mesh, percent: float, point: dict) -> tuple[dict, object]:
@@ -249,7 +276,12 @@ def run(config: dict, map_points) -> dict:
     """Fold the corpus; outcome counts per percent and the claims."""
     tol = config["tol"]
     t0 = time.perf_counter()
-    rows = map_points(compute_point, points(config))
+    pts = points(config)
+    order = largest_first(pts)
+    done = map_points(compute_point, [pts[i] for i in order])
+    rows = [None] * len(pts)
+    for i, row in zip(order, done):
+        rows[i] = row
     study_wall = time.perf_counter() - t0
     from_cache = getattr(map_points, "hits", 0)
     loaded = [r for r in rows if r["load"] == "ok"]

@@ -75,7 +75,7 @@ def test_outcomes_diagnoses_and_claims_count_each_case_apart():
     rows = [{"pattern": "a.svg", "load": "ok", "vertices": 4, "load_s": 0.0,
              "folds": [{**f, "percent": p} for f, p in zip(cases[:2], (0.5, 1.0))]},
             {"pattern": "b.svg", "load": "refused", "error": "PatternError: ...", "load_s": 0.0}]
-    cfg = {**corpus.QUICK_CONFIG, "percents": [0.5, 1.0]}
+    cfg = {**corpus.QUICK_CONFIG, "percents": [0.5, 1.0], "patterns": ["a.svg", "b.svg"]}
     claims = {c.name: c for c in corpus.run(cfg, lambda fn, pts: rows)["claims"]}
     assert claims["certified_fraction"].value == pytest.approx(1 / 3) and claims["certified_fraction"].verdict == "fail"
     assert claims["certified_fraction"].outcomes["load_refused"] == 1
@@ -104,7 +104,20 @@ def test_failure_classes_follow_the_measured_diagnosis():
     rows = [{"pattern": "a.svg", "load": "ok", "vertices": 4, "load_s": 0.0,
              "folds": [{**f, "percent": 0.5} for f in cases + [_fold()]]},
             {"pattern": "b.svg", "load": "refused", "error": "PatternError: ...", "load_s": 0.0}]
-    out = corpus.run({**corpus.QUICK_CONFIG, "percents": [0.5]}, lambda fn, pts: rows)
+    out = corpus.run({**corpus.QUICK_CONFIG, "percents": [0.5], "patterns": ["a.svg", "b.svg"]},
+                     lambda fn, pts: rows)
     assert out["failure_classes"] == {"free_hinges": 1, "saddle": 1, "time_limit_near": 1,
                                       "time_limit_far": 1, "stalled": 1, "error": 2}
     assert sum(out["failure_classes"].values()) == sum(out["outcomes"].values()) - out["outcomes"]["certified"]
+
+
+def test_points_go_to_the_workers_largest_sheet_first():
+    """`corpus.largest_first` orders by the vertices of each pattern as read; an unreadable one last."""
+    import barhinge as bh
+
+    cfg = corpus.QUICK_CONFIG
+    pts = corpus.points(cfg) + [{"pattern": "no/such/file.svg"}]
+    order = corpus.largest_first(pts)
+    assert sorted(order) == list(range(len(pts))) and order[-1] == len(pts) - 1
+    sizes = [bh.load(corpus._root() / pts[i]["pattern"]).n_vertices for i in order[:-1]]
+    assert sizes == sorted(sizes, reverse=True) and sizes[0] > sizes[-1]
