@@ -74,6 +74,21 @@ of the energy, so the solver's failure to converge there is not a shortfall of
 iterations but the absence of a minimum where it searched (the hypar at 100 %:
 the continuation branch's lowest eigenvalue falls from 0.24 at 90 % to 1.7e-6
 at 99 %, and the best state at 100 % has 4 negative modes).
+
+Status
+------
+``"converged"`` is a certificate of a shape a sheet can take: an equilibrium
+(residual and reaction at most ``tol``) in which no layer passes through
+another (`barhinge.contact.detect`: disjoint triangles, triangles around a
+shared vertex, creases folded past 180 deg; coincident layers of a
+zero-thickness flat fold touch and do not cross).  An equilibrium whose layers
+cross is ``"self-intersecting"``: an equilibrium of the contact-free model, as
+Origami Simulator would show it, and not a fold; so is an equilibrium at
+which the scene's contact term has a non-finite energy (a layer closer than
+the contact distance, or carried through another on the way there).  A state
+that is not an equilibrium is ``"not converged"`` (its reason names any
+crossing too), and ``"diverged"`` when it is not finite or its solver
+stopped on a blow-up.  `Certificate.equilibrium` is true for the first two.
 """
 
 from __future__ import annotations
@@ -84,8 +99,11 @@ import numpy as np
 
 from . import options
 
-#: Status values of a certificate.
-STATUSES = ("converged", "not converged", "diverged")
+#: Status values of a certificate (module doc, Status); their index is the ``status_code``
+#: written to VTU files (`barhinge.io.results`), so a new status is appended.
+STATUSES = ("converged", "not converged", "diverged", "self-intersecting")
+#: The statuses of an equilibrium of the model (`Certificate.equilibrium`).
+EQUILIBRIUM_STATUSES = ("converged", "self-intersecting")
 
 #: Largest number of free components whose eigenvalues are all computed (dense).
 DENSE_DOFS = 900
@@ -119,9 +137,11 @@ class Certificate:
     Attributes
     ----------
     status : str
-        ``"converged"`` (``residual <= tol`` and ``reaction <= tol``),
+        ``"converged"`` (``residual <= tol`` and ``reaction <= tol``, and no
+        layer through another), ``"self-intersecting"`` (such an equilibrium
+        whose layers cross, or whose contact energy is not finite),
         ``"not converged"`` or ``"diverged"`` (non-finite state, or the solver
-        stopped on a blow-up).
+        stopped on a blow-up); module doc, Status.
     reason : str
         Why the state is not converged (empty when converged): e.g.
         ``"out of budget: ..."``, ``"stalled: ..."``, ``"reaction at the automatic
@@ -157,12 +177,19 @@ class Certificate:
     n_free : int
         Free components (the order of the free Hessian).
     self_intersections : int or None
-        Pairs of non-adjacent triangles that intersect at the state
+        Pairs of triangles whose layers cross at the state, of every kind
         (`barhinge.contact.detect`); None when not computed (a model without
-        triangles, a non-finite state).  A state with any is no valid fold
-        (`valid_fold`), whatever its status.
+        triangles, a non-finite state).  A state with any is never
+        ``"converged"``.
     max_penetration : float
         Largest penetration depth of those pairs (pattern length units; 0 when none).
+    intersection_kinds : dict
+        Those pairs by kind (`barhinge.contact.detect.KIND_NAMES` -> count; empty
+        when none).
+    contact_energy : float or None
+        Energy of the scene's contact term at the state (model units); None
+        without the term.  Never finite-and-crossing: a non-finite value makes
+        an equilibrium ``"self-intersecting"``.
     """
 
     status: str
@@ -182,28 +209,41 @@ class Certificate:
     n_free: int
     self_intersections: int | None = None
     max_penetration: float = 0.0
+    intersection_kinds: dict = None
+    contact_energy: float | None = None
+
+    def __post_init__(self):
+        if self.intersection_kinds is None:
+            object.__setattr__(self, "intersection_kinds", {})
 
     @property
     def converged(self) -> bool:
-        """``status == "converged"``: an equilibrium of the model to ``tol``."""
+        """``status == "converged"``: an equilibrium of the model to ``tol`` whose layers do not
+        cross (module doc, Status)."""
         return self.status == "converged"
 
     @property
-    def valid_fold(self) -> bool:
-        """A converged equilibrium whose sheet does not pass through itself.
+    def equilibrium(self) -> bool:
+        """An equilibrium of the model to ``tol``, crossing or not (``"converged"`` or
+        ``"self-intersecting"``)."""
+        return self.status in EQUILIBRIUM_STATUSES
 
-        ``False`` when the state is not converged or any pair of non-adjacent
-        triangles intersects; an equilibrium of a model without the ``contact``
-        term may be one (layers are free to cross), which `lines` says.
-        """
-        return self.converged and not self.self_intersections
+    @property
+    def valid_fold(self) -> bool:
+        """The same as `converged` (kept for callers of the time when a crossing equilibrium
+        was still "converged"): a certified shape a sheet can take."""
+        return self.converged
 
     def as_dict(self) -> dict:
         """Plain JSON-ready dict (NaN and inf become None), for writers."""
         out = {}
         for k in self.__dataclass_fields__:
             v = getattr(self, k)
-            if isinstance(v, tuple):
+            if isinstance(v, dict):
+                v = dict(v)
+            elif k == "contact_energy" and v is not None and not np.isfinite(v):
+                v = "inf" if v > 0 else "nan"  # a crossing's energy, kept apart from "no term"
+            elif isinstance(v, tuple):
                 v = [None if not np.isfinite(e) else float(e) for e in v]
             elif isinstance(v, float) and not np.isfinite(v):
                 v = None
@@ -220,6 +260,9 @@ class Certificate:
                                          for e in kw.get("lowest_eigenvalues") or ())
         kw["max_penetration"] = float(kw.get("max_penetration") or 0.0)
         kw.setdefault("self_intersections", None)
+        kw["intersection_kinds"] = dict(kw.get("intersection_kinds") or {})
+        ce = kw.get("contact_energy")
+        kw["contact_energy"] = None if ce is None else float(ce)  # "inf" (as_dict) back to inf
         return cls(**{k: kw[k] for k in cls.__dataclass_fields__})
 
     def lines(self) -> list[str]:
@@ -248,15 +291,18 @@ class Certificate:
         ] + self._contact_lines()
 
     def _contact_lines(self) -> list[str]:
-        """The self-intersection line (none when it was not computed)."""
-        if self.self_intersections is None:
-            return []
-        line = (f"self-intersect    {self.self_intersections} pairs of triangles "
-                f"(deepest {self.max_penetration:.3e})")
-        if self.self_intersections:
-            line += (": not a valid fold (layers pass through each other; name the 'contact' "
-                     "term with a thickness, or raise contact_stiffness if it is named)")
-        return [line]
+        """The self-intersection and contact energy lines (none when not computed)."""
+        out = []
+        if self.self_intersections is not None:
+            kinds = ", ".join(f"{v} {k}" for k, v in self.intersection_kinds.items())
+            line = f"self-intersect    {self.self_intersections} pairs of triangles"
+            if self.self_intersections:
+                line += (f" ({kinds}; deepest {self.max_penetration:.3e}): not a valid fold, "
+                         "layers pass through each other")
+            out.append(line)
+        if self.contact_energy is not None:
+            out.append(f"contact energy    {self.contact_energy:.6e}")
+        return out
 
 
 # ---------------------------------------------------------------- scale
@@ -381,6 +427,18 @@ def _stability(k, n_free: int):
     return label, n_neg, n_zero, int(vals.size), tuple(float(v) for v in vals[:3]), zero_tol
 
 
+def _state_contact_energy(term, x) -> float:
+    """The contact term's energy of the state ``x`` itself: its guard against a crossing on
+    the way from the last accepted state (`barhinge.contact.term.ContactTerm.crossed`) is off,
+    since the state certified need not be reached from that one (the best state of `auto`)."""
+    saved = getattr(term, "accepted", None)
+    term.accept(None)
+    try:
+        return float(term.energy(x))
+    finally:
+        term.accept(saved)
+
+
 def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, gradient=None,
             hessian=None, fixed=None, scale: float | None = None,
             stability: bool = True, intersections=None) -> Certificate:
@@ -479,13 +537,30 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
             parts.append(f"the state is unstable: {n_neg} negative mode(s) of the free Hessian, "
                          f"lowest {low[0]:.3g}, so it is near a saddle of the energy, not a minimum")
         reason = "; ".join([reason] + parts if reason else parts)
-    # ---- self-contact (barhinge.contact): like the stability label, a separate verdict on the
-    # state: an equilibrium of the model that passes through itself is no valid fold
-    # (`Certificate.valid_fold`), whatever its residual; the status stays the equilibrium's
+    # ---- layers through layers (module doc, Status): an equilibrium that crosses itself, or
+    # whose contact energy is not finite, is no fold
     from .contact.detect import of_model
 
     inter = of_model(model, x) if intersections is None else intersections
     n_int = None if inter is None else inter.count
+    term = getattr(model, "contact", None)
+    e_contact = None if term is None else _state_contact_energy(term, x)
+    crossing = []
+    if n_int:
+        crossing.append(f"its layers cross: {inter.describe()}, deepest "
+                        f"{inter.max_depth:.3g} (pattern units)")
+    if e_contact is not None and not np.isfinite(e_contact):
+        crossing.append("the contact energy is not finite (a layer closer than the contact "
+                        "distance, or carried through another since the last accepted state)")
+    if crossing and status == "converged":
+        status = "self-intersecting"
+        reason = ("an equilibrium of the model (residual within tol) that is not a shape a sheet "
+                  "can take: " + "; ".join(crossing)
+                  + (": name the 'contact' term with a thickness, or fold the creases in order"
+                     if term is None else ""))
+    elif crossing and status == "not converged":
+        reason = "; ".join([reason] + crossing)
     return Certificate(status, reason, residual, reaction, tol, fs, int(auto.sum()), label, n_neg,
                        n_zero, computed, low, ztol, max_strain, int(idx.size), n_int,
-                       0.0 if inter is None else inter.max_depth)
+                       0.0 if inter is None else inter.max_depth,
+                       {} if inter is None else inter.counts(), e_contact)

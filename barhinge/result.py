@@ -58,9 +58,11 @@ class Result:
         Residual, reaction, stability, largest strain and status of the final
         state, measured by `barhinge.certificate.certify`.
     self_intersections : barhinge.contact.Intersections or None
-        Pairs of non-adjacent triangles of the final state that intersect and
-        their penetration depths (pattern units; `barhinge.contact.detect`),
-        found for every result with a triangulated mesh (None without one).
+        Pairs of triangles of the final state whose layers cross (disjoint
+        ones, ones around a shared vertex, the two faces of a crease folded
+        past 180 deg) and their penetration depths (pattern units;
+        `barhinge.contact.detect`), found for every result with a triangulated
+        mesh (None without one).
     """
 
     positions: np.ndarray
@@ -89,18 +91,29 @@ class Result:
                 np.all(np.isfinite(self.positions)):
             from .contact.detect import find
 
-            self.self_intersections = find(self.positions, np.asarray(self.mesh.faces))
+            self.self_intersections = find(self.positions, np.asarray(self.mesh.faces),
+                                           edge_faces=self.mesh.edge_faces(),
+                                           fold_angles=self.fold_angles)
 
     @property
     def status(self) -> str:
-        """The certificate's status (``"converged"``, ``"not converged"``, ``"diverged"``)."""
+        """The certificate's status (``"converged"``, ``"self-intersecting"``,
+        ``"not converged"``, ``"diverged"``; `barhinge.certificate`, Status)."""
         if self.certificate is None:
             return "converged" if self.converged else "not converged"
         return self.certificate.status
 
     @property
+    def equilibrium(self) -> bool:
+        """An equilibrium of the model to its tolerance, whether its layers cross or not."""
+        if self.certificate is None:
+            return bool(self.converged)
+        return self.certificate.equilibrium
+
+    @property
     def valid_fold(self) -> bool:
-        """Converged, and no two non-adjacent triangles intersect (`self_intersections`)."""
+        """Converged (a certified shape a sheet can take), and no crossing pair of triangles
+        (`self_intersections`)."""
         inter = self.self_intersections
         return self.status == "converged" and not (inter is not None and inter.count)
 
@@ -113,7 +126,7 @@ class Result:
         fa = np.degrees(self.fold_angles)
         lines = [
             f"solver            {self.solver}",
-            f"converged         {self.converged}",
+            f"converged         {self.converged} ({self.status})",
             f"steps             {self.steps}",
             f"wall time         {self.wall_time:.3f} s",
             f"fold percent      {100 * self.percent:.1f} %",

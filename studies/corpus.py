@@ -1,4 +1,4 @@
-"""Pattern corpus: every shipped crease pattern folded on the default path to a certified equilibrium.
+"""Pattern corpus: every shipped crease pattern folded on the default path to a valid, certified fold.
 
 Every ``.svg`` and ``.fold`` file under ``data/patterns`` (Origami
 Simulator's example library and the FOLD examples) is read with
@@ -20,7 +20,12 @@ can inflate), the reaction at the automatic rigid-body supports, the
 stability from the lowest eigenvalues of the free Hessian and the largest
 bar strain.  Each fold (and each refused load) is counted under one outcome:
 
-- ``certified``: status converged with relative residual <= ``tol`` (1e-8);
+- ``certified``: status converged with relative residual <= ``tol`` (1e-8): a
+  valid fold, an equilibrium in which no layer passes through another
+  (`barhinge.certificate`, Status);
+- ``self_intersecting``: an equilibrium whose layers cross (status
+  ``self-intersecting``: the contact-free model's answer, as Origami
+  Simulator's, where contact added by need did not certify either);
 - ``not_converged``: the path ended without an equilibrium; the certificate's
   reason (measured residual, what stopped the last attempt) is its diagnosis;
 - ``diverged``: the certificate says diverged, or a solver raised
@@ -29,8 +34,12 @@ bar strain.  Each fold (and each refused load) is counted under one outcome:
 - ``load_refused``: the file was refused with a project error;
 - ``crash``: any other exception, or a non-finite state returned.
 
-Claims: ``certified_fraction`` (robustness): at least 95 % of the folds are
-certified equilibria (the goal of issue 17); ``every_failure_diagnosed``
+Claims: ``valid_fraction`` (robustness): at least 95 % of the folds are
+valid folds, certified equilibria whose layers do not cross; and
+``valid_fraction_at_P`` the same at each percent P (both goals fixed before
+the run; before layer crossings were certificate failures the headline was
+the fraction of equilibria, crossing or not: 287 of 300 folds, of which 89
+crossed); ``every_failure_diagnosed``
 (robustness): every fold that is not certified carries a diagnosis (a
 non-empty reason or error message); ``no_crash`` (robustness): no fold
 crashes; ``study_time`` (performance): the whole study (load, triangulation,
@@ -38,10 +47,11 @@ every fold and its thumbnail) takes at most 600 s of wall time on the
 runner's executor (``--jobs 2`` on this 2-core machine: two patterns at a
 time, the largest sheets first (`largest_first`), one thread each,
 `studies.runner.ProcessExecutor`; not checked when points come from the
-cache); ``certified_but_self_intersecting``
-(limitation): how many certified folds pass through themselves (the model has
-no contact unless a scene names it, as Origami Simulator's; such an
-equilibrium is no valid fold, `barhinge.certificate.Certificate.valid_fold`).  The folds that are not certified are
+cache); ``self_intersecting_equilibria`` (limitation): how many folds end in
+an equilibrium whose layers cross, after the default path added contact by
+need (`barhinge.solvers.auto`, Valid folds); the cost of that contact pass
+(folds that needed it, how many it made valid, their time) is reported beside
+the counts.  The folds that are not certified are
 also counted by measured class (`failure_class`: saddle, free hinges, time
 limit near or far from equilibrium, stalled, error).  A gallery shows every
 100 % state.
@@ -71,13 +81,14 @@ TITLE = "Pattern corpus: every shipped pattern folded at 25/50/75/100 % on the d
 PATTERN_ROOT = "patterns"
 
 #: Outcomes of a fold or a load, in report order (module doc).
-OUTCOMES = ("certified", "not_converged", "diverged", "project_error", "load_refused", "crash")
+OUTCOMES = ("certified", "self_intersecting", "not_converged", "diverged", "project_error", "load_refused",
+            "crash")
 
 #: Gallery layout: tiles per row, tile size in inches (at studies.report.DPI: 5 x 312 px = 1560 px wide),
 #: tiles per page and title font size in points.
 GALLERY_COLS, GALLERY_TILE_IN, GALLERY_PER_PAGE, GALLERY_TITLE_PT = 5, (2.6, 2.8), 20, 9
 
-#: Fraction of certified folds the study claims (issue 17's goal), fixed before the run.
+#: Fraction of valid folds the study claims, overall and at each percent, fixed before the run.
 CERTIFIED_GOAL = 0.95
 
 #: Seconds for loading, triangulating and folding the whole corpus (issue 17's goal).
@@ -179,6 +190,8 @@ def _fold_row(bh, mesh, percent: float, point: dict) -> tuple[dict, object]:
         stability=cert.stability, n_negative=cert.n_negative, n_zero=cert.n_zero,
         max_strain=float(cert.max_bar_strain), winner=res.info.get("winner"),
         self_intersections=cert.self_intersections, max_penetration=float(cert.max_penetration),
+        intersection_kinds=dict(cert.intersection_kinds or {}),
+        contact_added=bool((res.info.get("contact") or {}).get("added", False)),
         attempts=[{"name": a.get("name"), "outcome": str(a.get("outcome", ""))[:200],
                    "time_s": a.get("time_s", a.get("time"))} for a in res.info.get("attempts", [])],
     )
@@ -224,6 +237,8 @@ def fold_outcome(fold: dict, tol: float) -> str:
         return "crash"
     if status == "converged" and fold["residual"] <= tol:
         return "certified"
+    if status == "self-intersecting" and fold["residual"] <= tol:
+        return "self_intersecting"
     return "diverged" if status == "diverged" else "not_converged"
 
 
@@ -233,7 +248,8 @@ def diagnosis(fold: dict) -> str:
 
 
 #: Classes of the folds that are not certified, in report order (`failure_class`).
-FAILURE_CLASSES = ("saddle", "free_hinges", "time_limit_near", "time_limit_far", "stalled", "error")
+FAILURE_CLASSES = ("self_intersecting", "saddle", "free_hinges", "time_limit_near", "time_limit_far",
+                   "stalled", "error")
 
 #: Residual below which a fold stopped by the time limit counts as near equilibrium (the
 #: certificate's own threshold for analysing stability, `barhinge.certificate.STABILITY_RESIDUAL`).
@@ -252,11 +268,14 @@ def failure_class(fold: dict) -> str:
     limit stopped the last attempt with the best residual below / above
     `NEAR_RESIDUAL` (the solver's cost, mostly meshes above 1,000 nodes);
     ``stalled``: every attempt stopped on its own (its messages say why);
-    ``error``: a project error, divergence, refusal or crash.
+    ``error``: a project error, divergence, refusal or crash;
+    ``self_intersecting``: an equilibrium whose layers cross.
     """
     reason = diagnosis(fold)
     if "residual" not in fold or fold.get("outcome") in ("diverged", "crash", "project_error"):
         return "error"
+    if fold.get("outcome") == "self_intersecting":
+        return "self_intersecting"
     if "the state is unstable" in reason:
         return "saddle"
     if "without a hinge spring" in reason:
@@ -302,16 +321,31 @@ def run(config: dict, map_points) -> dict:
     failures["error"] += sum(r["load"] != "ok" for r in rows)
     n_tries = len(outcomes)
     fraction = counts["certified"] / n_tries if n_tries else math.nan
-    crossing = [f for f in folds if f["outcome"] == "certified" and f.get("self_intersections")]
+    crossing = [f for f in folds if f["outcome"] == "self_intersecting"]
+    needed = [f for f in folds if f.get("contact_added")]
+    contact_cost = {
+        "folds": len(needed),
+        "valid": sum(f["outcome"] == "certified" for f in needed),
+        "wall_s_mean": float(np.mean([f["wall_s"] for f in needed])) if needed else None,
+        "wall_s_max": float(max(f["wall_s"] for f in needed)) if needed else None,
+        "wall_s_sum": float(sum(f["wall_s"] for f in needed)),
+    }
     fold_wall = float(sum(f.get("wall_s", 0.0) for f in folds))
     load_wall = float(sum(r["load_s"] for r in rows))
-    certified = Claim.at_least(
-        "certified_fraction", fraction, CERTIFIED_GOAL, kind="robustness",
+    valid = Claim.at_least(
+        "valid_fraction", fraction, CERTIFIED_GOAL, kind="robustness",
         text=f"at least {100 * CERTIFIED_GOAL:g} % of the folds (every pattern at every percent, a refused file "
-             f"counted once) end in a certified equilibrium: relative residual on the free components <= "
-             f"{tol:g} (value: the fraction; outcomes counted)")
-    claims = [
-        Claim(**{**certified.__dict__, "outcomes": counts}),
+             f"counted once) end in a valid fold: an equilibrium to a relative residual on the free components "
+             f"<= {tol:g} in which no layer passes through another (value: the fraction; outcomes counted)")
+    claims = [Claim(**{**valid.__dict__, "outcomes": counts})]
+    for p, c in by_pct.items():
+        n_p = sum(c.values())
+        claims.append(Claim.at_least(
+            f"valid_fraction_at_{100 * float(p):g}", c["certified"] / n_p if n_p else math.nan,
+            CERTIFIED_GOAL, kind="robustness",
+            text=f"at least {100 * CERTIFIED_GOAL:g} % of the folds at {100 * float(p):g} % end in a valid fold "
+                 "(value: the fraction)"))
+    claims += [
         Claim.robustness(
             "every_failure_diagnosed",
             {"diagnosed": n_tries - counts["certified"] - len(undiagnosed), "undiagnosed": len(undiagnosed)},
@@ -320,24 +354,20 @@ def run(config: dict, map_points) -> dict:
                  "certificate's measured reason or the project error's message"),
         Claim.robustness(
             "no_crash", counts, acceptable=[o for o in OUTCOMES if o != "crash"],
-            text="every file loads or is refused with a project error, and every fold ends certified, not "
-                 "converged with its reason, diverged or stopped with a project error; none raises another "
-                 "exception or returns a non-finite state"),
+            text="every file loads or is refused with a project error, and every fold ends certified, "
+                 "self-intersecting, not converged with its reason, diverged or stopped with a project error; "
+                 "none raises another exception or returns a non-finite state"),
         Claim.limitation(
-            "certified_but_self_intersecting", len(crossing), reference=counts["certified"],
-            text="certified equilibria whose sheet passes through itself (some pair of non-adjacent "
-                 "triangles intersects, `barhinge.contact.detect`): equilibria of the contact-free model, "
-                 "as Origami Simulator's, but no valid folds (`Certificate.valid_fold`); the contact term "
-                 "is opt-in (`terms=(..., 'contact')`, the contact study) (value: folds; reference: "
-                 "certified folds)"),
+            "self_intersecting_equilibria", len(crossing), reference=n_tries,
+            text="folds that end in an equilibrium whose layers cross (disjoint triangles, triangles around "
+                 "a shared vertex or a crease past 180 deg, `barhinge.contact.detect`) after the default path "
+                 "added contact by need: equilibria of the contact-free model, as Origami Simulator's, and no "
+                 "valid folds (value: folds; reference: all folds)"),
         Claim.at_most(
             "study_time", study_wall, TIME_GOAL_S, kind="performance",
             text=f"the whole study (loading, triangulating, folding and drawing every pattern, on the "
                  f"runner's executor) takes at most {TIME_GOAL_S:g} s of wall time (value: seconds)"),
     ]
-    if from_cache:
-        claims[-1] = claims[-1].not_checked(f"{from_cache} points came from the cache: the wall time "
-                                            "is not the whole study's")
     return {
         "rows": rows,
         "n_files": len(rows),
@@ -347,6 +377,7 @@ def run(config: dict, map_points) -> dict:
         "failure_classes": failures,
         "by_percent": by_pct,
         "certified_fraction": fraction,
+        "contact_by_need": contact_cost,
         "self_intersecting": [f"{r['pattern']} @ {f['percent']:g}" for r in loaded for f in r["folds"]
                               if f in crossing],
         "undiagnosed": undiagnosed,
@@ -398,26 +429,26 @@ def report(doc: dict, out_dir: Path) -> None:
     r = doc["result"]
     cfg = doc["config"]
     lines = ["| pattern | vertices | percent | outcome | attempt that converged | residual | reaction | "
-             "stability (neg / zero modes) | max strain | self-intersecting pairs | wall (s) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "stability (neg / zero modes) | max strain | crossing pairs | contact added | wall (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     diag = ["| pattern | percent | outcome | diagnosis |", "| --- | --- | --- | --- |"]
     for row in r["rows"]:
         if row["load"] != "ok":
-            lines.append(f"| {row['pattern']} | - | - | load {row['load']} | - | - | - | - | - | - | "
+            lines.append(f"| {row['pattern']} | - | - | load {row['load']} | - | - | - | - | - | - | - | "
                          f"{fmt(row['load_s'], 3)} |")
             diag.append(f"| {row['pattern']} | - | load {row['load']} | {_cell(row.get('error', ''))} |")
             continue
         for f in row["folds"]:
             pct = f"{100 * f['percent']:g}"
             if "residual" not in f:
-                lines.append(f"| {row['pattern']} | {row['vertices']} | {pct} | {f['outcome']} | - | - | - | - | - | - | "
+                lines.append(f"| {row['pattern']} | {row['vertices']} | {pct} | {f['outcome']} | - | - | - | - | - | - | - | "
                              f"{fmt(f['wall_s'], 3)} |")
             else:
                 modes = f"{f['stability']} ({fmt(f['n_negative'])} / {fmt(f['n_zero'])})"
                 lines.append(f"| {row['pattern']} | {row['vertices']} | {pct} | {f['outcome']} | "
                              f"{f.get('winner') or '-'} | {fmt(f['residual'], 2)} | {fmt(f['reaction'], 2)} | "
                              f"{_cell(modes, 60)} | {fmt(f['max_strain'], 3)} | {fmt(f.get('self_intersections'))} | "
-                             f"{fmt(f['wall_s'], 3)} |")
+                             f"{'yes' if f.get('contact_added') else 'no'} | {fmt(f['wall_s'], 3)} |")
             if f["outcome"] != "certified":
                 diag.append(f"| {row['pattern']} | {pct} | {f['outcome']} ({failure_class(f).replace('_', ' ')}) | "
                             f"{_cell(diagnosis(f), 300) or '**none**'} |")
@@ -430,10 +461,14 @@ def report(doc: dict, out_dir: Path) -> None:
         f"{r['n_files']} files, {r['n_loaded']} loaded, {r['n_refused']} refused with a project error. "
         f"Every loaded pattern folded from the flat sheet at {', '.join(f'{100 * p:g}' for p in cfg['percents'])} % "
         f"with `barhinge.fold(scene)` (the default path), tolerance {fmt(cfg['tol'])} on the relative residual, "
-        f"{fmt(cfg['time_limit'])} s per fold.  Certified: {r['outcomes']['certified']} of "
-        f"{sum(r['outcomes'].values())} ({fmt(100 * r['certified_fraction'], 3)} %), of which "
-        f"{len(r.get('self_intersecting', []))} pass through themselves (no contact term: equilibria of the "
-        "model, not valid folds).  Fold time "
+        f"{fmt(cfg['time_limit'])} s per fold.  Valid folds (certified: an equilibrium whose layers do not "
+        f"cross): {r['outcomes']['certified']} of {sum(r['outcomes'].values())} "
+        f"({fmt(100 * r['certified_fraction'], 3)} %); {len(r.get('self_intersecting', []))} end in an "
+        "equilibrium whose layers cross.  Contact added by need (the default path, where the contact-free "
+        f"equilibrium crossed itself): {r['contact_by_need']['folds']} folds, {r['contact_by_need']['valid']} "
+        f"of them made valid, {fmt(r['contact_by_need']['wall_s_mean'])} s per fold on average (largest "
+        f"{fmt(r['contact_by_need']['wall_s_max'])} s, {fmt(r['contact_by_need']['wall_s_sum'])} s in all).  "
+        "Fold time "
         f"{fmt(r['fold_wall_s'])} s, load and triangulation {fmt(r['load_wall_s'])} s (sums over the folds); "
         f"the whole study {fmt(r.get('study_wall_s'))} s of wall time (executor: "
         f"{doc.get('provenance', {}).get('executor', '?')}).\n\n"

@@ -11,6 +11,7 @@ EXIT_OK = 0  # done; for fold: converged
 EXIT_NOT_CONVERGED = 1  # fold stopped before its tolerance (step limit, solver gave up)
 EXIT_USAGE = 2  # bad option, unreadable or malformed file, unwritable output
 EXIT_DIVERGED = 3  # fold diverged (nothing written)
+EXIT_SELF_INTERSECTING = 4  # fold: an equilibrium whose layers cross (no valid fold), written
 EXIT_INTERRUPTED = 130  # Ctrl-C (128 + SIGINT); fold writes the state reached
 
 EXIT_CODES = f"""\
@@ -19,10 +20,24 @@ exit status:
   {EXIT_NOT_CONVERGED}    fold: not converged (step limit, or the solver gave up); the state reached is written
   {EXIT_USAGE}    bad option or value, unreadable or malformed file, unwritable output (nothing done)
   {EXIT_DIVERGED}    fold: the solver diverged (nothing written)
+  {EXIT_SELF_INTERSECTING}    fold: an equilibrium whose layers pass through each other (certificate
+       "self-intersecting": no shape a sheet can take, Origami Simulator's answer); written
   {EXIT_INTERRUPTED}  interrupted by Ctrl-C (fold: the state reached is written)"""
 
 DESCRIPTION = ("barhinge: bar-and-hinge origami simulation. Read, convert, fold and view crease "
                "patterns; each subcommand has --help.")
+
+def fold_exit_status(result) -> int:
+    """Exit status of a fold that ended with ``result`` (by its certificate's status)."""
+    status = result.status
+    if status == "converged":
+        return EXIT_OK
+    if status == "self-intersecting":
+        return EXIT_SELF_INTERSECTING
+    if status == "diverged":
+        return EXIT_DIVERGED
+    return EXIT_NOT_CONVERGED
+
 
 #: Subcommand modules; each defines ``add_parser(subparsers)`` and ``run(args) -> int``.
 SUBCOMMANDS = ("info", "convert", "fold", "view")

@@ -21,7 +21,8 @@ import numpy as np
 
 from ..errors import BarhingeError, SolverDidNotConvergeError, SolverDivergedError
 from ..solvers import SOLVERS
-from . import EXIT_CODES, EXIT_DIVERGED, EXIT_INTERRUPTED, EXIT_NOT_CONVERGED, EXIT_OK, EXIT_USAGE
+from . import (EXIT_CODES, EXIT_DIVERGED, EXIT_INTERRUPTED, EXIT_NOT_CONVERGED, EXIT_USAGE,
+               fold_exit_status)
 from .info import add_pattern_options, load_with_warnings
 from .options import number
 
@@ -31,7 +32,7 @@ from .options import number
 #: so it is not offered.  ``--stages N`` becomes ``first_step = 1 / N``: the
 #: first fold-percent continuation increment (later ones adapt).
 SOLVER_KEYWORDS = {
-    "auto": {"tol": "tol", "max_steps": "max_steps"},
+    "auto": {"tol": "tol", "max_steps": "max_steps", "no_contact": "contact"},
     "explicit": {"tol": "tol", "max_steps": "max_steps", "check_every": "check_every",
                  "parallel": "parallel"},
     "newton": {"tol": "tol", "stages": "first_step"},
@@ -42,9 +43,10 @@ SOLVER_KEYWORDS = {
 TIME_STEPPING = ("auto", "explicit")
 #: The CLI flag of each option ``dest``.
 FLAGS = {"tol": "--tol", "max_steps": "--max-steps", "check_every": "--check-every",
-         "parallel": "--parallel", "stages": "--stages", "dt_factor": "--dt-factor"}
+         "parallel": "--parallel", "stages": "--stages", "dt_factor": "--dt-factor",
+         "no_contact": "--no-contact"}
 #: Value given to a solver keyword from the option's value.
-_CONVERT = {"first_step": lambda stages: 1.0 / stages}
+_CONVERT = {"first_step": lambda stages: 1.0 / stages, "contact": lambda off: "off"}
 
 #: Output formats that hold a fold sequence (`barhinge.frames.fold_sequence`) and its default length.
 SEQUENCE_FORMATS = (".fold", ".html", ".pvd")
@@ -131,6 +133,10 @@ def add_parser(sub):
                    help=f"{_used_by('stages')}: first fold-percent continuation step 1/N of the "
                         "way, 1 <= N <= 1000 (later steps adapt); default 1")
     p.add_argument("--parallel", action="store_true", help=f"{_used_by('parallel')}: numba threads")
+    p.add_argument("--no-contact", action="store_true",
+                   help=f"{_used_by('no_contact')}: no contact added by need (where the fold's "
+                        "layers cross, return that equilibrium, exit 4, as Origami Simulator "
+                        "shows it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_pattern_options(p)
     p.set_defaults(run=run, parser=p)
@@ -327,4 +333,4 @@ def run(args) -> int:
         return EXIT_USAGE
     if status is not None:
         return status
-    return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+    return fold_exit_status(result)

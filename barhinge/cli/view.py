@@ -16,7 +16,7 @@ import sys
 import textwrap
 
 from ..errors import BarhingeError, SolverDidNotConvergeError, SolverDivergedError
-from . import EXIT_CODES, EXIT_DIVERGED, EXIT_NOT_CONVERGED, EXIT_OK, EXIT_USAGE
+from . import EXIT_CODES, EXIT_DIVERGED, EXIT_NOT_CONVERGED, EXIT_OK, EXIT_USAGE, fold_exit_status
 from .fold import DEFAULT_FRAMES, _percent_hint, cli_message
 from .info import add_pattern_options, load_with_warnings
 from .options import number
@@ -128,4 +128,4 @@ def _fold_and_write(args, out) -> int:
     if n_frames > 1:
         fold_sequence(model, result, n_frames)
     write_result_html(result, out, title=os.path.basename(args.input))
-    return EXIT_OK if result.converged else EXIT_NOT_CONVERGED
+    return fold_exit_status(result)

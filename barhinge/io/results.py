@@ -33,7 +33,7 @@ certificate (`barhinge.certificate.Certificate`; always the final one) have
 ``barhinge:status`` and ``barhinge:certificate`` (every certificate field,
 JSON, NaN as null); a VTU file (each frame of a .pvd) has a ``FieldData``
 block with the numbers ParaView shows (``barhinge:status_code`` 0 converged /
-1 not converged / 2 diverged, ``barhinge:residual``, ``barhinge:reaction``,
+1 not converged / 2 diverged / 3 self-intersecting (`barhinge.certificate.STATUSES`), ``barhinge:residual``, ``barhinge:reaction``,
 ``barhinge:max_bar_strain``, ``barhinge:n_negative``, ``barhinge:n_zero``, -1
 for not computed) and ``barhinge:certificate``, the JSON as UInt8 bytes; an XDMF
 file has XDMF ``Information`` elements (``Name``/``Value``) in its grid,

@@ -146,7 +146,11 @@
         "<tr><td>residual</td><td>" + fmt(c.residual) + " (tol " + fmt(c.tol) + ")</td></tr>" +
         "<tr><td>reaction</td><td>" + fmt(c.reaction) + "</td></tr>" +
         "<tr><td>stability</td><td>" + c.stability + "</td></tr>" +
-        "<tr><td>max |strain|</td><td>" + fmt(c.max_bar_strain) + "</td></tr></table>" +
+        "<tr><td>max |strain|</td><td>" + fmt(c.max_bar_strain) + "</td></tr>" +
+        (c.self_intersections === null || c.self_intersections === undefined ? "" :
+          "<tr><td>crossing pairs</td><td class='crossings'>" + c.self_intersections +
+          Object.entries(c.intersection_kinds || {}).map(([k, v]) => "<br>" + v + " " + k).join("") +
+          "</td></tr>") + "</table>" +
         (c.reason ? "<div>" + c.reason.replace(/</g, "&lt;") + "</div>" : "");
     }
     draw();

@@ -45,17 +45,26 @@ certificate says ``"not converged"`` with the measured residual, the last
 attempt's reason and, where the mesh has interior edges without a hinge
 spring, their count (:func:`free_hinges`).
 
-Contact
--------
-Where the scene has the ``contact`` term, an attempt that converges
-to a state in which two non-adjacent triangles intersect
-(`barhinge.contact.detect`) counts as failed and the next one starts.  The
-term's penalties and crossing guard act node against triangle and edge
-against edge (`barhinge.contact.term`), but the guard samples each step's
-path (two crossings within one sample are missed) and an explicit or
-relaxation step longer than its bound is checked only at its ends; with the
-node-to-triangle part alone, Newton converged through itself on the square,
-bird and open sink bases (an edge passing through an edge).
+Valid folds and contact on by need
+----------------------------------
+An attempt that ends in an equilibrium whose layers cross
+(`barhinge.contact.detect`: disjoint triangles, triangles around a shared
+vertex, a crease folded past 180 deg), or whose contact energy is not finite,
+has not folded the sheet: it is recorded as ``"self-intersecting: ..."`` and
+counts as failed.  On a scene without the ``contact`` term, the first such
+equilibrium ends the contact-free attempts (the others fold the same
+contact-free energy, and on the corpus they land on the same crossing state
+or on none) and, with ``contact="auto"`` (the default), the scene is folded
+again with the contact term added (:func:`contact_scene`) at
+:func:`default_thickness` (the scene's physical ``t`` when its stiffness has
+one, else `THICKNESS_FRACTION` of the sheet's size), by the same attempts,
+named ``"<attempt>+contact"`` in ``info["attempts"]``; ``info["contact"]``
+says what was added and why.  A valid fold of the contact scene is the result
+(its model has the contact term); if none certifies, the result is the
+contact-free equilibrium, certified ``"self-intersecting"``: Origami
+Simulator's answer, with its crossings counted.  ``contact="off"`` returns
+that answer at once.  On a scene that names ``contact`` the attempts all run
+on it, as before.
 
 Time limit
 ----------
@@ -316,14 +325,52 @@ def _attempts(tol: float, max_steps: int, start: float = 1.0):
     ]
 
 
-def _crossed(model, x) -> int:
-    """Intersecting triangle pairs of ``x`` where the model has the contact term, else 0."""
-    if getattr(model, "contact", None) is None:
-        return 0
+#: Default contact distance, relative to the sheet's size (the largest side of the flat
+#: sheet's bounding box), of the contact added by need (`default_thickness`): a sheet of paper
+#: 0.1 mm thick folded from a 20 cm square.
+THICKNESS_FRACTION = 0.005
+
+#: Values of ``contact`` in `solve`.
+CONTACT_MODES = ("auto", "off")
+
+
+def default_thickness(scene) -> float:
+    """Contact distance of the contact added by need, pattern length units (module doc).
+
+    The scene's physical thickness ``stiffness.t`` when its preset has one
+    (`barhinge.PhysicalStiffness`: in the pattern's length unit, as its other
+    lengths), else `THICKNESS_FRACTION` times the largest side of the flat
+    sheet's bounding box.
+    """
+    t = getattr(scene.stiffness, "t", None)
+    if t is not None and np.isfinite(t) and t > 0:
+        return float(t)
+    x = np.asarray(scene.mesh.vertices_3d, dtype=np.float64)
+    return THICKNESS_FRACTION * float(np.ptp(x, axis=0).max())
+
+
+def contact_scene(scene, thickness: float | None = None):
+    """``scene`` with the ``contact`` term added at ``thickness`` (default `default_thickness`)."""
+    import dataclasses
+
+    t = default_thickness(scene) if thickness is None else float(thickness)
+    return dataclasses.replace(scene, terms=tuple(scene.terms) + ("contact",), thickness=t)
+
+
+def crossing(model, x) -> str:
+    """Why the equilibrium ``x`` is no fold (its layers cross, or its contact energy is not
+    finite, as `barhinge.certificate.certify` judges it), or ``""`` when it is one."""
+    from ..certificate import _state_contact_energy
     from ..contact.detect import of_model
 
+    why = []
     inter = of_model(model, x)
-    return 0 if inter is None else inter.count
+    if inter is not None and inter.count:
+        why.append(inter.describe())
+    term = getattr(model, "contact", None)
+    if term is not None and not np.isfinite(_state_contact_energy(term, x)):
+        why.append("a non-finite contact energy")
+    return " and ".join(why)
 
 
 class _Stopped(BarhingeError):
@@ -355,75 +402,36 @@ def _run_one(model, kind, options, best: _Best, tol: float):
     return sol.x, sol.residual, res.steps + sol.iterations
 
 
-def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
-          time_limit: float | None = None, attempts=None, callback=None):
-    """Fold a scene by the default path (module doc); return a certified `Result`.
+def _run_plan(model, plan, tol, time_limit, deadline, callback, record, suffix):
+    """Run the attempts of ``plan`` on ``model`` until one certifies (module doc).
 
-    Parameters
-    ----------
-    scene_or_model : barhinge.Scene or barhinge.Model
-    tol : float
-        Relative residual on the free components (`barhinge.certificate`) at
-        which the state counts as converged (finite, > 0; default 1e-8).
-    max_steps : int
-        Step budget of each relaxation and dynamics attempt.
-    time_limit : float, optional
-        Seconds for all attempts together, numba's compilation time not
-        counted (module doc, Time limit); the attempt running when it is
-        spent stops, inside an iteration if need be, and the rest are
-        skipped.  Default: no limit.
-    attempts : sequence of str, optional
-        Names of the attempts to run, in order (default all five of the module
-        doc): a subset lets a caller skip routes it knows fail.
-    callback : callable, optional
-        ``callback(x, info)`` with every state an attempt reports (Newton
-        iterations, relaxation chunks, explicit checks; ``info`` as that
-        solver gives it), e.g. to keep the latest state on Ctrl-C.
-
-    Returns
-    -------
-    barhinge.Result
-        ``solver == "auto"``; ``info["attempts"]`` (module doc),
-        ``info["winner"]`` (the attempt that converged, or None).
+    Appends an entry per attempt to ``record`` (names with ``suffix``).  Returns ``(done,
+    best, steps, last_reason, crossed)``: ``done`` (name, x) of the attempt that certified
+    or None; ``best`` the `_Best` of the run; ``crossed`` (name, x, why, branches, model) of
+    the first attempt that ended in an equilibrium whose layers cross, or None.  Without
+    the contact term that first crossing ends the run (module doc, Valid folds).
     """
-    from ..certificate import check_tol
-
-    tol = check_tol(tol)
-    max_steps = options.integer("auto", "max_steps", max_steps, 1)
-    if time_limit is not None:
-        time_limit = options.real("auto", "time_limit", time_limit, 0.0, open_low=True, allow_inf=True)
-    from ..scene import Scene
-
-    if not isinstance(scene_or_model, (Scene, Model)):
-        raise SceneError(
-            f"auto: folds a Scene or Model, not a {type(scene_or_model).__name__}; a MerlinModel "
-            "(loads, no fold percent) follows its path with solver='arclength'")
-    model = scene_or_model if isinstance(scene_or_model, Model) else Model(scene_or_model)
-    plan = _attempts(tol, max_steps, first_step(model))
-    names = [p[0] for p in plan]
-    if attempts is not None:
-        unknown = [a for a in attempts if a not in names]
-        if unknown or not attempts:
-            raise SceneError(f"auto: attempts must be a non-empty subset of {names}, got {attempts!r}")
-        plan = [next(p for p in plan if p[0] == a) for a in attempts]
-    t0 = time.perf_counter()
     best = _Best(model)
-    best.deadline = t0 + time_limit if time_limit is not None else np.inf
+    best.deadline = deadline
     best.callback = callback
-    start_branch = np.array(model.hinge_state, copy=True)
+    best.start_branch = np.array(model.hinge_state, copy=True)
     target = float(model.percent)
-    record = []
-    done = None
+    done = crossed = None
     total_steps = 0
     last_reason = ""
     for k, (name, kind, settings) in enumerate(plan):
-        entry = {"name": name, "options": dict(settings)}
+        entry = {"name": name + suffix, "options": dict(settings)}
         best.attempt_deadline = np.inf
         if best.remaining_total() < 0.0:
             entry.update(outcome="skipped: time limit", residual=None, time_s=0.0)
             record.append(entry)
             continue
-        model.hinge_state = start_branch.copy()
+        if crossed is not None and model.contact is None:
+            entry.update(outcome="skipped: an earlier attempt reached a self-intersecting "
+                                 "equilibrium of the contact-free model", residual=None, time_s=0.0)
+            record.append(entry)
+            continue
+        model.hinge_state = best.start_branch.copy()
         ta = time.perf_counter()
         share = None
         if k == 0 and len(plan) > 1 and time_limit is not None and np.isfinite(time_limit):
@@ -452,25 +460,125 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             x, rel, steps = outcome
             total_steps += int(steps)
             entry.update(outcome="converged", residual=float(rel))
-            inter = _crossed(model, x)
-            if inter:
-                # with contact a self-intersecting equilibrium is no fold (module doc, Contact)
-                last_reason = f"{name} converged to a state with {inter} intersecting triangle pairs"
-                entry.update(outcome=f"not converged: {last_reason}")
+            why = crossing(model, x)
+            if why:
+                # an equilibrium whose layers cross is no fold (module doc, Valid folds)
+                last_reason = f"{name + suffix} reached an equilibrium whose layers cross: {why}"
+                entry.update(outcome=f"self-intersecting: {why}")
+                if crossed is None:
+                    crossed = (name + suffix, np.array(x, copy=True), why,
+                               np.array(model.hinge_state, copy=True), model)
             else:
-                done = (name, x)
+                done = (name + suffix, x)
         # an attempt stopped inside a solver may leave the model at an intermediate percent
         model.set_percent(target)
         entry["time_s"] = time.perf_counter() - ta
         record.append(entry)
         if done is not None:
             break
+    return done, best, total_steps, last_reason, crossed
+
+
+def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
+          time_limit: float | None = None, attempts=None, callback=None, contact: str = "auto"):
+    """Fold a scene by the default path (module doc); return a certified `Result`.
+
+    Parameters
+    ----------
+    scene_or_model : barhinge.Scene or barhinge.Model
+    tol : float
+        Relative residual on the free components (`barhinge.certificate`) at
+        which the state counts as converged (finite, > 0; default 1e-8).
+    max_steps : int
+        Step budget of each relaxation and dynamics attempt.
+    time_limit : float, optional
+        Seconds for all attempts together, numba's compilation time not
+        counted (module doc, Time limit); the attempt running when it is
+        spent stops, inside an iteration if need be, and the rest are
+        skipped.  Default: no limit.
+    attempts : sequence of str, optional
+        Names of the attempts to run, in order (default all five of the module
+        doc): a subset lets a caller skip routes it knows fail.
+    callback : callable, optional
+        ``callback(x, info)`` with every state an attempt reports (Newton
+        iterations, relaxation chunks, explicit checks; ``info`` as that
+        solver gives it), e.g. to keep the latest state on Ctrl-C.
+    contact : {"auto", "off"}
+        ``"auto"``: where a scene without the contact term reaches an
+        equilibrium whose layers cross, fold it again with contact added
+        (module doc, Valid folds); ``"off"``: return that equilibrium,
+        certified ``"self-intersecting"`` (Origami Simulator's answer).
+
+    Returns
+    -------
+    barhinge.Result
+        ``solver == "auto"``; ``info["attempts"]`` (module doc),
+        ``info["winner"]`` (the attempt that converged, or None),
+        ``info["contact"]`` (None, or what was added by need: ``thickness``,
+        ``rule``, ``why``, ``valid``).
+    """
+    from ..certificate import check_tol
+
+    tol = check_tol(tol)
+    max_steps = options.integer("auto", "max_steps", max_steps, 1)
+    if contact not in CONTACT_MODES:
+        raise SceneError(f"auto: contact must be one of {CONTACT_MODES}, got {contact!r}")
+    if time_limit is not None:
+        time_limit = options.real("auto", "time_limit", time_limit, 0.0, open_low=True, allow_inf=True)
+    from ..scene import Scene
+
+    if not isinstance(scene_or_model, (Scene, Model)):
+        raise SceneError(
+            f"auto: folds a Scene or Model, not a {type(scene_or_model).__name__}; a MerlinModel "
+            "(loads, no fold percent) follows its path with solver='arclength'")
+    model = scene_or_model if isinstance(scene_or_model, Model) else Model(scene_or_model)
+    plan = _attempts(tol, max_steps, first_step(model))
+    names = [p[0] for p in plan]
+    if attempts is not None:
+        unknown = [a for a in attempts if a not in names]
+        if unknown or not attempts:
+            raise SceneError(f"auto: attempts must be a non-empty subset of {names}, got {attempts!r}")
+        plan = [next(p for p in plan if p[0] == a) for a in attempts]
+    t0 = time.perf_counter()
+    deadline = t0 + time_limit if time_limit is not None else np.inf
+    target = float(model.percent)
+    record = []
+    run = _run_plan(model, plan, tol, time_limit, deadline, callback, record, "")
+    done, best, total_steps, last_reason, crossed = run
+    info_contact = None
+    if done is None and crossed is not None and model.contact is None and contact == "auto":
+        # contact on by need (module doc): the contact-free equilibrium crosses itself
+        t = default_thickness(model.scene)
+        info_contact = {"added": True, "thickness": t, "why": crossed[2],
+                        "rule": "scene stiffness t" if getattr(model.scene.stiffness, "t", None)
+                        else f"{THICKNESS_FRACTION:g} of the sheet's size"}
+        cmodel = Model(contact_scene(model.scene, t))
+        cmodel.set_percent(target)
+        cplan = _attempts(tol, max_steps, first_step(cmodel))
+        if attempts is not None:
+            cplan = [next(p for p in cplan if p[0] == a) for a in attempts]
+        cdone, cbest, csteps, creason, _ = _run_plan(cmodel, cplan, tol, time_limit, deadline,
+                                                     callback, record, "+contact")
+        total_steps += csteps
+        info_contact["valid"] = cdone is not None
+        if cdone is not None:
+            model, done = cmodel, cdone
+        else:
+            last_reason = f"{last_reason}; with contact added: {creason}"
     wall = time.perf_counter() - t0
-    info = {"attempts": record, "winner": done[0] if done else None, "tol": tol}
+    info = {"attempts": record, "winner": done[0] if done else None, "tol": tol,
+            "contact": info_contact}
     hist = {"step": [], "residual": []}
     if done is not None:
         model.track(done[1])
         return build_result(model, done[1], history=hist, steps=total_steps, wall_time=wall,
+                            converged=True, solver="auto", info=info, tol=tol)
+    if crossed is not None:
+        # the contact-free equilibrium whose layers cross: certified "self-intersecting"
+        _, x, _, branch, model = crossed
+        model.hinge_state = branch
+        model.track(x)
+        return build_result(model, x, history=hist, steps=total_steps, wall_time=wall,
                             converged=True, solver="auto", info=info, tol=tol)
     free = free_hinges(model)
     if free:
@@ -480,7 +588,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
         x = model.x0.copy()
         fixed = model.fixed_dofs
         x[fixed] += model.prescribed[fixed]
-        model.hinge_state = start_branch.copy()
+        model.hinge_state = best.start_branch.copy()
         reason = f"no attempt reached the target percent; last: {last_reason}"
     else:
         x = best.x
