@@ -2,8 +2,9 @@
 
 A `Frames` object holds the states of one fold in order: the explicit
 solver's ``record_at`` snapshots (over its step count), the states of a
-percent continuation (over the fold percent, `fold_sequence`) or the rows of an
-arclength path (over the load factor).  The FOLD writer puts them in
+percent continuation (over the fold percent, `fold_sequence`), the rows of an
+arclength path (over the load factor) or the stages of a fold order (over the
+stage, `barhinge.schedule`, with a per-edge percent each).  The FOLD writer puts them in
 ``file_frames``, the ParaView writer in a ``.pvd`` time series and the HTML
 viewer behind its slider (`barhinge.io.results`, `barhinge.io.html`).
 
@@ -48,7 +49,7 @@ FIELDS = {
 }
 
 #: Names of the frame parameter a slider runs over.
-PARAMETERS = ("percent", "load factor", "step")
+PARAMETERS = ("percent", "load factor", "step", "stage")
 
 
 @dataclass
@@ -59,17 +60,21 @@ class Frames:
     ----------
     parameter : str
         What ``values`` are: ``"percent"`` (fold percent, fraction 0..1),
-        ``"load factor"`` (arclength path) or ``"step"`` (solver steps).
+        ``"load factor"`` (arclength path), ``"step"`` (solver steps) or
+        ``"stage"`` (stage number of a fold order, 1, 2, ...).
     values : ndarray, shape (k,)
         The parameter of every frame.
     positions : ndarray, shape (k, n, 3)
         Node positions, pattern units.
-    percents : ndarray, shape (k,)
-        Fold percent (fraction) of every frame: the targets its fold-angle
-        error is measured against.
+    percents : ndarray, shape (k,) or (k, n_edges)
+        Fold percent (fraction) of every frame, or of every edge in every
+        frame (a fold order's stages): the targets its fold-angle error is
+        measured against.
     certificates : list
         A `barhinge.certificate.Certificate` per frame, or None where the
         frame was not certified.
+    titles : list of str, optional
+        A name per frame that `label` adds (a fold order's stage labels).
     """
 
     parameter: str
@@ -77,14 +82,21 @@ class Frames:
     positions: np.ndarray
     percents: np.ndarray
     certificates: list = field(default_factory=list)
+    titles: list = field(default_factory=list)
 
     def __post_init__(self):
         self.values = np.asarray(self.values, dtype=np.float64).reshape(-1)
         self.positions = np.asarray(self.positions, dtype=np.float64)
         k = len(self.values)
-        self.percents = np.broadcast_to(np.asarray(self.percents, dtype=np.float64), (k,)).copy()
+        pct = np.asarray(self.percents, dtype=np.float64)
+        self.percents = (pct if pct.ndim == 2 else np.broadcast_to(pct, (k,))).copy()
         if not self.certificates:
             self.certificates = [None] * k
+        self.titles = list(self.titles)
+        if self.titles and len(self.titles) != k:
+            raise PatternError(f"Frames: {len(self.titles)} titles for {k} frames")
+        if self.percents.shape[0] != k:
+            raise PatternError(f"Frames: percents for {self.percents.shape[0]} frames, not {k}")
         if self.parameter not in PARAMETERS:
             raise PatternError(f"Frames: parameter must be one of {', '.join(PARAMETERS)}, "
                                f"got {self.parameter!r}")
@@ -100,13 +112,17 @@ class Frames:
         return len(self.values)
 
     def label(self, i: int) -> str:
-        """The slider label of frame ``i`` (e.g. ``"percent 60.0 %"``)."""
+        """The slider label of frame ``i`` (e.g. ``"percent 60.0 %"``, ``"stage 2 of 3: petals"``)."""
         v = self.values[i]
         if self.parameter == "percent":
-            return f"fold percent {100 * v:.1f} %"
-        if self.parameter == "step":
-            return f"step {int(v)}"
-        return f"load factor {v:.4g}"
+            text = f"fold percent {100 * v:.1f} %"
+        elif self.parameter == "step":
+            text = f"step {int(v)}"
+        elif self.parameter == "stage":
+            text = f"stage {int(v)} of {len(self)}"
+        else:
+            text = f"load factor {v:.4g}"
+        return f"{text}: {self.titles[i]}" if self.titles else text
 
 
 def frames_of(result) -> Frames:
@@ -264,8 +280,8 @@ class MeshGeometry:
         out[self.interior] = angle
         return out
 
-    def fields(self, positions: np.ndarray, percent: float) -> dict:
-        """The `FIELDS` of one state (see `frame_fields`)."""
+    def fields(self, positions: np.ndarray, percent) -> dict:
+        """The `FIELDS` of one state (see `frame_fields`); ``percent`` a float or (n_edges,)."""
         from .model import vertex_mean
 
         x = np.asarray(positions, dtype=np.float64)
@@ -284,7 +300,7 @@ class MeshGeometry:
         }
 
 
-def frame_fields(mesh, positions: np.ndarray, percent: float) -> dict:
+def frame_fields(mesh, positions: np.ndarray, percent) -> dict:
     """The `FIELDS` of one state, measured from its positions alone.
 
     Parameters
@@ -294,8 +310,9 @@ def frame_fields(mesh, positions: np.ndarray, percent: float) -> dict:
         rest state.
     positions : ndarray, shape (n, 3)
         Pattern units.
-    percent : float
-        Fold percent of the state (for the fold-angle targets).
+    percent : float or ndarray, shape (n_edges,)
+        Fold percent of the state (for the fold-angle targets), or of each
+        edge (a fold order's stage).
 
     Returns
     -------

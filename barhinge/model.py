@@ -56,7 +56,7 @@ class Model:
     hinge_edges : (nh,) int; hinge_is_fold : (nh,) bool
     hinge_k : (nh,) torsional stiffness; hinge_full : (nh,) full target of fold
         hinges / rest angle of facet hinges (radians, FOLD sign).
-    hinge_target : (nh,) current targets (see `set_percent`).
+    hinge_target : (nh,) current targets (see `set_percent`, `set_targets`).
     hinge_state : (nh,) angles of the last accepted state (branch reference).
     faces : (nt, 3) int; face_k : (nt,); face_rest : (nt, 3) rest corner angles.
     bar_law, hinge_law : (nb,), (nh,) int
@@ -186,7 +186,13 @@ class Model:
         self.prescribed = scene.prescribed() * self.scale
         self.percent = float(scene.percent)
         self.hinge_target = np.zeros(len(self.hinges))
+        #: per-hinge percents (start, end) of `set_targets`, or None: every fold hinge at `percent`
+        self.hinge_drive = None
         self.set_percent(self.percent)
+        if getattr(scene, "schedule", None) is not None:
+            from .schedule import hinge_percents
+
+            self.set_targets(hinge_percents(self, scene.schedule)[0])
 
     # ---------------------------------------------------------------- units
     def to_pattern_units(self, x: np.ndarray) -> np.ndarray:
@@ -205,11 +211,46 @@ class Model:
 
     # --------------------------------------------------------------- driving
     def set_percent(self, p: float) -> None:
-        """Drive fold hinges to ``p x`` their full angle (facet hinges keep their rest angle)."""
+        """Drive fold hinges to ``p x`` their full angle (facet hinges keep their rest angle).
+
+        After `set_targets`, ``p`` runs along its per-hinge percents instead:
+        fold hinge ``i`` goes to ``(start_i + p (end_i - start_i)) x`` its
+        full angle.
+        """
         if not np.isfinite(p):
             raise SceneError(f"Model.set_percent: percent must be finite, got {p}")
         self.percent = float(p)
-        self.hinge_target[:] = np.where(self.hinge_is_fold, p * self.hinge_full, self.hinge_full)
+        if self.hinge_drive is None:
+            self.hinge_target[:] = np.where(self.hinge_is_fold, p * self.hinge_full, self.hinge_full)
+            return
+        start, end = self.hinge_drive
+        self.hinge_target[:] = np.where(self.hinge_is_fold, (start + p * (end - start)) * self.hinge_full,
+                                        self.hinge_full)
+
+    def set_targets(self, percent, start=None) -> None:
+        """Drive each fold hinge to its own percent of its full angle (a stage of a fold order).
+
+        Sets ``percent`` to 1; `set_percent` then moves every fold hinge
+        along the straight line from ``start`` (at 0) to ``percent`` (at 1),
+        so that a solver's continuation in the percent folds this stage
+        (`barhinge.schedule`).
+
+        Parameters
+        ----------
+        percent : array_like, shape (nh,)
+            Fraction of its full angle per hinge (entries of facet hinges
+            are not used: they keep their rest angle).
+        start : array_like, shape (nh,), optional
+            Per-hinge percents at ``percent = 0``; default 0 (the flat sheet).
+        """
+        end = np.array(percent, dtype=np.float64).reshape(-1)
+        begin = np.zeros_like(end) if start is None else np.array(start, dtype=np.float64).reshape(-1)
+        for name, arr in (("percent", end), ("start", begin)):
+            if arr.shape != (len(self.hinges),) or not np.isfinite(arr).all():
+                raise SceneError(f"Model.set_targets: {name} must be {len(self.hinges)} finite "
+                                 f"numbers (one per hinge), got shape {arr.shape}")
+        self.hinge_drive = (begin, end)
+        self.set_percent(1.0)
 
     def fold_angles(self, x: np.ndarray, previous: np.ndarray | None = None) -> np.ndarray:
         """Angle of every hinge (nh,), FOLD sign, on the branch nearest ``previous``

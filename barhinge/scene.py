@@ -69,6 +69,11 @@ class Scene:
         Penalty stiffness of the ``"contact"`` term relative to the median bar
         stiffness of the model (default 50, `barhinge.contact.term.STIFFNESS`);
         a gap in contact is ``thickness - F / k`` for a contact force F.
+    schedule : barhinge.Schedule, optional
+        A fold order (`barhinge.schedule`): crease groups folded in stages,
+        each stage from the state of the one before; `barhinge.fold` then
+        folds stage by stage and ``percent`` is not used.  Its crease indices
+        are checked against ``mesh`` at construction.
     """
 
     mesh: CreasePattern
@@ -81,6 +86,7 @@ class Scene:
     laws: object = None
     thickness: float | None = None
     contact_stiffness: float | None = None
+    schedule: object = None
 
     def __post_init__(self):
         if not isinstance(self.mesh, CreasePattern):
@@ -113,6 +119,14 @@ class Scene:
             if not hasattr(self.stiffness, attr):
                 raise SceneError(f"Scene: stiffness {self.stiffness!r} has no {attr}(); pass a preset")
         scene_laws(self.laws)  # an unknown law or parameter fails at construction
+        if self.schedule is not None:
+            from .schedule import Schedule
+
+            if not isinstance(self.schedule, Schedule):
+                raise SceneError(f"Scene: schedule must be a barhinge.Schedule, got "
+                                 f"{type(self.schedule).__name__}; build one with "
+                                 "barhinge.Schedule(stages=[...]) or Schedule.read(path, pattern)")
+            self.schedule.crease_percents(self.mesh)  # a bad crease index fails at construction
         # validate the boundary data now, so a bad node index fails at construction
         self.fixed_mask()
         self.prescribed()

@@ -9,6 +9,10 @@ from .solvers import SOLVERS
 def fold(scene, solver: str = "auto", **options):
     """Fold ``scene`` (a `Scene` or `Model`) with ``solver``; return a `Result`.
 
+    A scene with a ``schedule`` folds stage by stage
+    (`barhinge.schedule.fold_stages`; solver ``"auto"``, ``"newton"`` or
+    ``"relax"``).
+
     Parameters
     ----------
     scene : barhinge.Scene or barhinge.Model
@@ -29,12 +33,17 @@ def fold(scene, solver: str = "auto", **options):
         With its `barhinge.certificate.Certificate`; ``result.converged`` is
         ``result.certificate.status == "converged"``.
     """
-    try:
-        run = SOLVERS[solver]
-    except (KeyError, TypeError):
-        raise SceneError(f"fold: unknown solver {solver!r}; use one of {', '.join(sorted(SOLVERS))}") from None
     if "tol" in options:
         from .certificate import check_tol
 
         check_tol(options["tol"])
+    if getattr(getattr(scene, "scene", scene), "schedule", None) is not None:
+        from .model import Model
+        from .schedule import fold_stages
+
+        return fold_stages(scene if isinstance(scene, Model) else Model(scene), solver, **options)
+    try:
+        run = SOLVERS[solver]
+    except (KeyError, TypeError):
+        raise SceneError(f"fold: unknown solver {solver!r}; use one of {', '.join(sorted(SOLVERS))}") from None
     return run(scene, **options)

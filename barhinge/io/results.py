@@ -15,7 +15,8 @@ Field names carry their unit and are the same in every format
   ``edges_barhinge:fold_angle_error_deg``, ``vertices_barhinge:vertex_strain``
   (custom keys named as the spec's ``edges_tm:structuralType`` example),
   ``barhinge:parameter`` / ``barhinge:value`` (what the frame is at) and
-  ``barhinge:percent``.  `read_result_frames` reads every frame back.
+  ``barhinge:percent`` (a list, one per edge, for the stages of a fold
+  order).  `read_result_frames` reads every frame back.
 * ``.vtu`` / ``.xdmf`` (meshio): the folded surface (triangles) plus its edges
   (lines), point data ``barhinge:vertex_strain`` and ``displacement``, cell
   data ``barhinge:bar_strain``, ``barhinge:fold_angle_deg`` and
@@ -98,7 +99,9 @@ def _folded_frame(result: Result, frames: Frames, i: int, geometry: MeshGeometry
         "vertices_barhinge:vertex_strain": f["vertex_strain"].tolist(),
         "barhinge:parameter": frames.parameter,
         "barhinge:value": float(frames.values[i]),
-        "barhinge:percent": float(frames.percents[i]),
+        # a fold order's stage has a percent per edge (`barhinge.schedule`)
+        "barhinge:percent": (frames.percents[i].tolist() if frames.percents.ndim == 2
+                             else float(frames.percents[i])),
     }
     cert = frames.certificates[i]
     if cert is not None:
@@ -261,7 +264,7 @@ def read_result_frames(path):
             raise PatternError(f"{src}: frame {k} has {len(x)} vertices, the key frame {mesh.n_vertices}")
         values.append(float(f.get("barhinge:value", k)))
         positions.append(x)
-        percents.append(float(f.get("barhinge:percent", 1.0)))
+        percents.append(np.asarray(f.get("barhinge:percent", 1.0), dtype=np.float64))
         c = f.get("barhinge:certificate")
         certs.append(Certificate.from_dict(c) if isinstance(c, dict) else None)
     return mesh, Frames(param, values, np.stack(positions), percents, certs)
