@@ -16,6 +16,7 @@ from .mesh import triangulate
 from . import mesh  # callable: barhinge.mesh(pattern, h)
 from .presets import OrigamiSimulator
 from .scene import Scene
+from .schedule import Schedule
 from .model import Model
 from .result import Result
 from .solve import fold

@@ -59,7 +59,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import options as _options
 from .errors import BarhingeError, PatternError, SceneError, SolverDidNotConvergeError, where
 
 #: Group names that need no declaration: the assignments and "every other crease".
@@ -173,9 +172,12 @@ class Schedule:
                         f"groups= or use one of {', '.join(sorted(known))}")
                 if any(g == h for h, _ in out):
                     raise SceneError(f"Schedule: stage {k} names group {g!r} twice")
-                pct = _options.real("Schedule", f"stage {k}: the percent of group {g!r}", p, 0.0,
-                                    1.0, error=SceneError)
-                out.append((g, pct))
+                if isinstance(p, bool) or not isinstance(p, (int, float, np.integer, np.floating)) \
+                        or not 0.0 <= float(p) <= 1.0:
+                    raise SceneError(
+                        f"Schedule: stage {k}: group {g!r} has percent {p!r}; a percent is a fraction "
+                        "of the full angle in [0, 1] (1 folds the group fully, 0.5 half way)")
+                out.append((g, float(p)))
             stages.append(tuple(out))
         if not stages:
             raise SceneError("Schedule: no stage; give at least one, e.g. [{'V': 1.0}, {'M': 1.0}]")
@@ -433,6 +435,8 @@ def hinge_percents(model, schedule: Schedule) -> np.ndarray:
 _LATER = {"auto": ("tol", "max_steps", "time_limit", "callback"),
           "newton": ("tol", "max_iter", "first_step", "min_step", "max_step", "callback"),
           "relax": None}
+#: Options of ``"auto"`` that only its first stage uses (`barhinge.solvers.auto.solve`).
+_FIRST_ONLY = ("attempts", "contact")
 
 
 def _crossed(model, x) -> int:
@@ -569,7 +573,8 @@ def fold_stages(model, solver: str = "auto", **opts):
         Options of the solver.  The first stage passes them all to it; later
         stages use ``tol``, ``max_steps``, ``time_limit`` (seconds per stage,
         checked between Newton sub-steps and attempts) and ``callback``
-        (``"auto"``); ``tol``, ``first_step``, ``min_step``, ``max_iter``,
+        (``"auto"``, whose ``attempts`` and ``contact`` only the first stage
+        uses); ``tol``, ``first_step``, ``min_step``, ``max_iter``,
         ``max_step`` and ``callback`` (``"newton"``); every option of
         `barhinge.solvers.relax.solve` (``"relax"``).  Others are refused.
 
@@ -603,7 +608,7 @@ def fold_stages(model, solver: str = "auto", **opts):
                          f"not {solver!r} (each stage starts from the state before)")
     later = _LATER[solver]
     if later is not None:
-        allowed = set(later) | ({"attempts"} if solver == "auto" else set())
+        allowed = set(later) | (set(_FIRST_ONLY) if solver == "auto" else set())
         extra = sorted(set(opts) - allowed)
         if extra:
             raise SceneError(f"fold: {extra[0]} is not used by the stages of a schedule with solver "
@@ -611,7 +616,7 @@ def fold_stages(model, solver: str = "auto", **opts):
                              "after the first starts from the state before")
     per_edge = schedule.crease_percents(model.scene.mesh)
     per_hinge = hinge_percents(model, schedule)
-    later_opts = {key: v for key, v in opts.items() if key != "attempts"}
+    later_opts = {key: v for key, v in opts.items() if key not in _FIRST_ONLY}
     tol = opts.get("tol", DEFAULT_TOL[solver])
     stages = []
     for k in range(len(schedule)):

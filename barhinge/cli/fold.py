@@ -20,6 +20,7 @@ import time
 import numpy as np
 
 from ..errors import BarhingeError, SolverDidNotConvergeError, SolverDivergedError
+from ..schedule import STAGE_SOLVERS
 from ..solvers import SOLVERS
 from . import (EXIT_CODES, EXIT_DIVERGED, EXIT_INTERRUPTED, EXIT_NOT_CONVERGED, EXIT_USAGE,
                fold_exit_status)
@@ -54,6 +55,7 @@ DEFAULT_FRAMES = 11
 
 CHOICES = tuple(s for s in SOLVERS if s in SOLVER_KEYWORDS)
 DEFAULT_SOLVER = "auto"
+DEFAULT_PERCENT = 0.6
 
 
 def solver_parameters(name: str) -> dict:
@@ -99,9 +101,16 @@ def add_parser(sub):
         epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("pattern", help="crease pattern file (.fold or .svg)")
-    p.add_argument("--percent", type=number(float, 0.0, 1.0, hint=_percent_hint), default=0.6,
+    p.add_argument("--percent", type=number(float, 0.0, 1.0, hint=_percent_hint), default=None,
                    metavar="P", help="fold percent, 0 <= P <= 1: creases are driven to this "
-                                     "fraction of their full angle (default 0.6)")
+                                     f"fraction of their full angle (default {DEFAULT_PERCENT})")
+    p.add_argument("--order", metavar="SPEC",
+                   help="fold in stages (barhinge.schedule): SPEC is a .fold file with one frame "
+                        "per stage in file_frames (each stage's edges_foldAngle over the crease's "
+                        "full angle is its percent) or a .json schedule ({\"stages\": [{\"V\": 1}, "
+                        "{\"M\": 1}], \"groups\": {NAME: [edge, ...]}}); each stage folds from "
+                        "the state before; --solver " + ", ".join(STAGE_SOLVERS) + "; not with "
+                        "--percent; .fold/.html/.pvd output: one frame per stage")
     p.add_argument("-o", "--output", metavar="OUT",
                    help="write the result here (.fold, .html, .pvd, .vtu, .xdmf, .obj, .stl); the folder "
                         "must exist")
@@ -262,8 +271,13 @@ def cli_message(text: str) -> str:
 
 def sequence_frames(args) -> int:
     """Frames of the fold sequence to write: ``--frames`` (default `DEFAULT_FRAMES`) for
-    `SEQUENCE_FORMATS`, else 1; refuse (exit 2) ``--frames`` for another output."""
+    `SEQUENCE_FORMATS`, else 1; refuse (exit 2) ``--frames`` for another output or with
+    ``--order`` (whose frames are its stages)."""
     ext = os.path.splitext(args.output or "")[1].lower()
+    if args.order is not None:
+        if args.frames is not None:
+            args.parser.error("--frames: with --order the frames are the stages (one per stage)")
+        return 1
     if ext in SEQUENCE_FORMATS:
         return DEFAULT_FRAMES if args.frames is None else args.frames
     if args.frames is not None:
@@ -280,10 +294,18 @@ def run(args) -> int:
     from ..presets import OrigamiSimulator
     from ..result import Result
     from ..scene import Scene
+    from ..schedule import Schedule
     from ..solve import fold
 
     options = solver_options(args)  # exits 2 on an option the solver does not use
     n_frames = sequence_frames(args)
+    if args.order is not None:
+        if args.percent is not None:
+            args.parser.error("--percent: with --order each stage gives its own percents")
+        if args.solver not in STAGE_SOLVERS:
+            args.parser.error(f"--order: --solver {args.solver} cannot start a stage from the state "
+                              f"before; use --solver {' or '.join(STAGE_SOLVERS)}")
+    percent = DEFAULT_PERCENT if args.percent is None else args.percent
     try:
         if args.output:
             check_save_path(args.output, Result)
@@ -292,7 +314,8 @@ def run(args) -> int:
             print(f"warning: {w}", file=sys.stderr)
         mesh = pattern if pattern.is_triangulated else triangulate(pattern)
         stiffness = OrigamiSimulator() if args.dt_factor is None else OrigamiSimulator(dt_factor=args.dt_factor)
-        model = Model(Scene(mesh, stiffness=stiffness, percent=args.percent))
+        schedule = None if args.order is None else Schedule.read(args.order, pattern)
+        model = Model(Scene(mesh, stiffness=stiffness, percent=percent, schedule=schedule))
         params = solver_parameters(args.solver)
         total = options.get("max_steps", getattr(params.get("max_steps"), "default", None))
         print(f"folding {args.pattern} with --solver {args.solver} (Ctrl-C stops and writes the "
