@@ -635,6 +635,7 @@ def fold_stages(model, solver: str = "auto", **opts):
         if solver == "auto":
             entry["attempts"] = attempts
         x = model.from_pattern_units(result.positions)
+        model.track(x)  # the next stage starts on this state's branches
         entry.update(positions=result.positions, fold_angles=result.fold_angles,
                      certificate=result.certificate, converged=result.converged,
                      residual=result.certificate.residual, steps=result.steps,

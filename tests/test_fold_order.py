@@ -169,6 +169,10 @@ def test_cli_order(tmp_path):
     bad = subprocess.run(cmd + ["--percent", "0.5"], capture_output=True, text=True, cwd=ROOT,
                          timeout=600)
     assert bad.returncode == 2 and "--percent" in bad.stderr
+    explicit = subprocess.run(cmd[:7] + ["--solver", "explicit"], capture_output=True, text=True,
+                              cwd=ROOT, timeout=600)
+    assert explicit.returncode == 2 and "--solver auto or newton or relax" in explicit.stderr
+    assert "stage 2 of 2      second crease: converged" in run.stdout
 
 
 def test_cli_help_names_order():

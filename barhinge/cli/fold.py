@@ -344,6 +344,10 @@ def run(args) -> int:
         print(result.summary())
         if "stopped" in result.info:
             print(f"stopped           {result.info['stopped']}")
+        for k, stage in enumerate(result.info.get("stages", ()), start=1):
+            print(f"stage {k} of {len(schedule)}".ljust(18) + f"{stage['label']}: "
+                  f"{stage['certificate'].status}, residual {stage['residual']:.2e}, "
+                  f"{stage['time_s']:.2f} s")
         if args.output:
             if status is None and n_frames > 1:
                 fold_sequence(model, result, n_frames)
