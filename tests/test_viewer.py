@@ -222,3 +222,20 @@ def test_view_folds_a_pattern(tmp_path, capsys):
     data = re.search(r'id="barhinge-data">(.*?)</script>', out.read_text(encoding="utf-8"), re.S).group(1)
     assert json.loads(data)["labels"] == ["fold percent 0.0 %", "fold percent 30.0 %", "fold percent 60.0 %"]
     assert "written" in capsys.readouterr().out
+
+
+def test_a_self_intersecting_fold_is_not_shown_green_and_its_crossings_are_counted(browser, tmp_path):
+    base = data_dir() / "patterns" / "origami-simulator" / "assets" / "Bases" / "birdBase.svg"
+    result = bh.fold(bh.Scene(bh.triangulate(bh.load(base)), percent=1.0), contact="off")
+    assert result.status == "self-intersecting"
+    out = tmp_path / "crossing.html"
+    bh.save(result, out)
+    p = Page(browser, out)  # the page opens on the final frame, which carries the certificate
+    box = p.page.locator("#certificate")
+    text = box.inner_text()
+    assert "self-intersecting" in text, text
+    assert f"crossing pairs\t{result.certificate.self_intersections}" in text.replace(" \t", "\t"), text
+    colour = p.page.locator("#certificate .status").evaluate("e => getComputedStyle(e).color")
+    assert colour != "rgb(26, 127, 55)", colour  # the green of "converged"
+    assert p.errors == [] and p.blocked == []
+    p.close()
