@@ -192,3 +192,50 @@ def test_docs_example_runs():
             exec(compile(code, "docs/fold-order.md", "exec"), {})
     finally:
         os.chdir(cwd)
+
+
+BIRD = os.path.join(ROOT, "data", "patterns", "origami-simulator", "assets", "Bases", "birdBase.svg")
+CRANE = os.path.join(ROOT, "data", "patterns", "origami-simulator", "assets", "Origami",
+                     "flat_crane.svg")
+
+
+def _crossings(result) -> int:
+    from barhinge.contact.detect import find
+
+    return find(result.positions, np.asarray(result.mesh.faces)).count
+
+
+def test_bird_base_valleys_then_mountains_is_a_valid_fold():
+    """Valleys, then mountains, to 95 %: every crease driven there, certified, no crossing pair.
+
+    At 100 % no order tried is valid without contact (docs/fold-order.md):
+    the bird base's equilibrium there has 16 crossing pairs whatever the
+    order (all at once, V then M, M then V, the square base then the petal
+    folds or the reverse), from 96 % on; this is the highest percent tried
+    at which it has none.
+    """
+    mesh = bh.triangulate(bh.load(BIRD))
+    order = bh.Schedule(stages=[{"V": 0.95}, {"M": 0.95}])
+    result = bh.fold(bh.Scene(mesh, schedule=order), contact="off")
+    assert result.info["schedule_complete"] and result.converged
+    assert result.certificate.residual <= result.certificate.tol
+    creases = np.isin(np.asarray(mesh.assignments), ("M", "V"))
+    # every crease driven to 95 % (its angle differs: the bird base's targets are not all
+    # reachable without straining the panels, 175.8 against 171 deg on the petal folds)
+    assert np.array_equal(result.frames.percents[-1][creases], np.full(creases.sum(), 0.95))
+    assert _crossings(result) == 0
+    assert np.abs(np.degrees(result.fold_angles)).max() <= 180.0
+
+
+def test_crane_half_way_first_crosses_less_than_all_at_once():
+    """The crane at 100 % of every crease: 50 % first, then 100 %, has fewer crossing pairs than
+    Newton's fold straight to 100 % (measured 652 against 738; both self-intersecting, and no
+    order tried gives a valid 100 % state without contact, docs/fold-order.md)."""
+    mesh = bh.triangulate(bh.load(CRANE))
+    at_once = bh.fold(bh.Scene(mesh, percent=1.0), contact="off")
+    staged = bh.fold(bh.Scene(mesh, schedule=bh.Schedule(stages=[{"*": 0.5}, {"*": 1.0}])),
+                     contact="off")
+    assert len(staged.info["stages"]) == 2  # the last stage was folded (to 100 %)
+    assert staged.info["stages"][0]["certificate"].status == "converged"
+    assert staged.certificate.residual <= staged.certificate.tol  # an equilibrium at 100 %
+    assert 0 < _crossings(staged) < _crossings(at_once)
