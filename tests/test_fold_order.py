@@ -14,6 +14,7 @@ import pytest
 import barhinge as bh
 from barhinge.errors import PatternError, SceneError
 from barhinge.io.fold import write_fold
+from barhinge.io.results import read_result_frames
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TOL = 1e-10
@@ -55,6 +56,15 @@ def test_two_stages_fold_one_crease_then_both(staged):
     assert staged.certificate.residual <= TOL
     assert staged.info["schedule_complete"]
     assert staged.percent == 1.0
+
+
+@pytest.mark.parametrize("solver", ["auto", "relax"])
+def test_two_stages_with_auto_and_relax(mesh, solver):
+    result = bh.fold(bh.Scene(mesh, schedule=TWO_STAGES), solver=solver, tol=TOL)
+    first, second = result.info["stages"]
+    assert first["converged"] and second["converged"] and result.certificate.residual <= TOL
+    assert np.allclose(first["fold_angles"][:2], [np.pi / 2, 0.0], atol=1e-6)
+    assert np.allclose(result.fold_angles[:2], np.pi / 2, atol=1e-6)
 
 
 def test_frames_one_labelled_frame_per_stage(staged):
@@ -165,6 +175,9 @@ def test_cli_order(tmp_path):
     last = data["file_frames"][-1]
     assert np.allclose(last["edges_foldAngle"][:2], 90.0, atol=1e-6)
     assert np.allclose(data["file_frames"][0]["edges_foldAngle"][:2], [90.0, 0.0], atol=1e-6)
+    _, frames = read_result_frames(out)
+    assert frames.parameter == "stage" and frames.percents.shape == (2, len(last["edges_foldAngle"]))
+    assert list(frames.percents[0, :2]) == [1.0, 0.0]
     # --percent and --order together are refused before anything is read
     bad = subprocess.run(cmd + ["--percent", "0.5"], capture_output=True, text=True, cwd=ROOT,
                          timeout=600)
