@@ -394,3 +394,115 @@ def _triangle_edge_faces(edges: np.ndarray, n_vertices: int, tri: np.ndarray) ->
     out = np.full(2 * ne, -1, dtype=np.int64)
     out[slot] = np.repeat(np.arange(tri.shape[0], dtype=np.int64), 3)
     return out.reshape(2, ne).T.copy()
+
+
+@dataclass(frozen=True)
+class FlatFoldability:
+    """The local flat-foldability of a crease pattern at 100 % (`flat_foldability`).
+
+    Attributes
+    ----------
+    foldable : bool
+        Every crease folds flat (|target| = pi) and every interior vertex meets
+        Maekawa's and Kawasaki's conditions.
+    interior_vertices : int
+        Interior vertices with creases, the vertices checked.
+    maekawa : tuple of int
+        Interior vertices where ``|#M - #V| != 2``.
+    kawasaki : tuple of int
+        Interior vertices where the alternating sum of the sector angles is
+        not 0 (to ``angle_tol``).
+    not_flat : tuple of int
+        Crease edges whose full target angle is not +-pi.
+    unassigned : tuple of int
+        Interior vertices with an unassigned (U) or join (J) edge: their fold
+        is not known, so they are not flat-foldable as given.
+    """
+
+    foldable: bool
+    interior_vertices: int
+    maekawa: tuple
+    kawasaki: tuple
+    not_flat: tuple
+    unassigned: tuple
+
+    @property
+    def reason(self) -> str:
+        """Why the pattern is not locally flat-foldable ("" when it is)."""
+        parts = []
+        for name, ids, what in (("not_flat", self.not_flat, "crease(s) not folded to +-180 deg"),
+                                ("unassigned", self.unassigned, "vertex(es) with U or J edges"),
+                                ("maekawa", self.maekawa, "vertex(es) failing Maekawa"),
+                                ("kawasaki", self.kawasaki, "vertex(es) failing Kawasaki")):
+            if ids:
+                parts.append(f"{len(ids)} {what} (first: {ids[0]})")
+        return "; ".join(parts)
+
+
+#: Default angle tolerance of `flat_foldability` (radians): pattern files store coordinates
+#: to a few digits, and Origami Simulator's miura-ori.svg leaves Kawasaki residuals up to
+#: 6e-5 rad at vertices that fold flat.
+FLAT_FOLD_ANGLE_TOL = 1e-3
+
+
+def flat_foldability(pattern: CreasePattern, angle_tol: float = FLAT_FOLD_ANGLE_TOL) -> FlatFoldability:
+    """Whether a flat crease pattern folds flat locally at 100 % (Maekawa and Kawasaki).
+
+    At every interior vertex (one not on a border, cut or boundary edge) with
+    creases (M, V), a flat-folded vertex has ``|#M - #V| = 2`` (Maekawa) and
+    sector angles ``a_1, ..., a_2k`` between consecutive creases whose
+    alternating sum is 0 (Kawasaki); Hull, "Project Origami", 2nd ed., CRC
+    Press 2013, ch. 9, or Demaine & O'Rourke, "Geometric Folding
+    Algorithms", Cambridge 2007, thms. 12.2.1 and 12.2.2.  Facet creases
+    (F) do not fold and are not creases here.  Local conditions only: a
+    pattern that meets them may still have no layer order that folds it
+    (global flat-foldability is NP-hard; Bern & Hayes, SODA 1996).
+
+    Parameters
+    ----------
+    pattern : CreasePattern
+        The flat pattern (2D, or 3D with z = 0), before triangulation.
+    angle_tol : float
+        Tolerance of Kawasaki's sum and of the +-pi targets (radians; default
+        `FLAT_FOLD_ANGLE_TOL`).
+
+    Returns
+    -------
+    FlatFoldability
+    """
+    x = np.asarray(pattern.vertices, dtype=np.float64)[:, :2]
+    e = np.asarray(pattern.edges, dtype=np.int64).reshape(-1, 2)
+    a = np.asarray(pattern.assignments)
+    crease = np.isin(a, ["M", "V"])
+    not_flat = np.flatnonzero(crease & (np.abs(np.abs(pattern.fold_angles) - np.pi) > angle_tol))
+    boundary = np.zeros(len(x), bool)
+    boundary[e[np.isin(a, ["B", "C"])].ravel()] = True
+    # a vertex with fewer than two faces around it, or on an edge with one face, is on the boundary
+    try:
+        ef = pattern.edge_faces()
+        boundary[e[(ef[:, 0] < 0) | (ef[:, 1] < 0)].ravel()] = True
+    except PatternError:
+        pass
+    touched = np.zeros(len(x), bool)
+    touched[e[crease].ravel()] = True
+    maekawa, kawasaki, unassigned = [], [], []
+    checked = 0
+    for v in np.flatnonzero(touched & ~boundary):
+        inc = np.flatnonzero((e[:, 0] == v) | (e[:, 1] == v))
+        if np.any(np.isin(a[inc], ["U", "J"])):
+            unassigned.append(int(v))
+            continue
+        inc = inc[crease[inc]]
+        checked += 1
+        n_m = int(np.count_nonzero(a[inc] == "M"))
+        if abs(2 * n_m - len(inc)) != 2:
+            maekawa.append(int(v))
+        other = np.where(e[inc, 0] == v, e[inc, 1], e[inc, 0])
+        d = x[other] - x[v]
+        ang = np.sort(np.arctan2(d[:, 1], d[:, 0]))
+        sectors = np.diff(np.concatenate([ang, ang[:1] + 2 * np.pi]))
+        if len(sectors) % 2 or abs(float(np.sum(sectors[0::2]) - np.sum(sectors[1::2]))) > angle_tol:
+            kawasaki.append(int(v))
+    ok = not (maekawa or kawasaki or len(not_flat) or unassigned) and bool(crease.any())
+    return FlatFoldability(ok, checked, tuple(maekawa), tuple(kawasaki),
+                           tuple(int(i) for i in not_flat), tuple(unassigned))

@@ -126,7 +126,7 @@ class Result:
         fa = np.degrees(self.fold_angles)
         lines = [
             f"solver            {self.solver}",
-            f"converged         {self.converged} ({self.status})",
+            f"converged         {self.converged}",
             f"steps             {self.steps}",
             f"wall time         {self.wall_time:.3f} s",
             f"fold percent      {100 * self.percent:.1f} %",

@@ -31,12 +31,15 @@ def test_auto_is_the_default_and_matches_an_independent_solver():
 def test_auto_falls_back_when_newton_fails():
     """box.fold at 25 %: Newton's line search stalls at 6 % (measured), relaxation + Newton converges."""
     mesh = triangulate(bh.load(data_dir() / "patterns" / "fold-examples" / "box.fold"))
-    res = bh.fold(bh.Scene(mesh, percent=0.25), attempts=["newton", "relax+newton"])
+    res = bh.fold(bh.Scene(mesh, percent=0.25), attempts=["newton", "relax+newton"], contact="off")
     first, second = res.info["attempts"]
     assert first["name"] == "newton" and first["outcome"].startswith("not converged: ")
     assert "Newton" in first["outcome"]  # the solver's own measured message
-    assert second["outcome"] == "converged" and res.info["winner"] == "relax+newton"
-    assert res.converged and res.certificate.residual <= 1e-8
+    # relaxation + Newton reaches the equilibrium; box.fold is a folded box (coincident layers at
+    # rest), and at 25 % its layers cross (43 pairs measured): an equilibrium, no valid fold
+    assert second["outcome"].startswith("self-intersecting: ") and res.info["winner"] is None
+    assert res.certificate.equilibrium and res.certificate.residual <= 1e-8
+    assert res.status == "self-intersecting" and not res.converged
 
 
 def test_auto_without_an_answer_says_why_and_keeps_the_best_state():

@@ -552,19 +552,29 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
         info_contact = {"added": True, "thickness": t, "why": crossed[2],
                         "rule": "scene stiffness t" if getattr(model.scene.stiffness, "t", None)
                         else f"{THICKNESS_FRACTION:g} of the sheet's size"}
-        cmodel = Model(contact_scene(model.scene, t))
-        cmodel.set_percent(target)
-        cplan = _attempts(tol, max_steps, first_step(cmodel))
-        if attempts is not None:
-            cplan = [next(p for p in cplan if p[0] == a) for a in attempts]
-        cdone, cbest, csteps, creason, _ = _run_plan(cmodel, cplan, tol, time_limit, deadline,
+        try:
+            cmodel = Model(contact_scene(model.scene, t))
+        except SceneError as exc:
+            # e.g. a rest state whose layers are closer than the thickness: no contact to add
+            info_contact.update(valid=False, error=str(exc))
+            record.append({"name": "contact", "options": {"thickness": t}, "residual": None,
+                           "outcome": f"not converged: contact could not be added: {exc}",
+                           "time_s": 0.0})
+            last_reason = f"{last_reason}; contact could not be added: {exc}"
+            cmodel = None
+        if cmodel is not None:
+            cmodel.set_percent(target)
+            cplan = _attempts(tol, max_steps, first_step(cmodel))
+            if attempts is not None:
+                cplan = [next(p for p in cplan if p[0] == a) for a in attempts]
+            cdone, _, csteps, creason, _ = _run_plan(cmodel, cplan, tol, time_limit, deadline,
                                                      callback, record, "+contact")
-        total_steps += csteps
-        info_contact["valid"] = cdone is not None
-        if cdone is not None:
-            model, done = cmodel, cdone
-        else:
-            last_reason = f"{last_reason}; with contact added: {creason}"
+            total_steps += csteps
+            info_contact["valid"] = cdone is not None
+            if cdone is not None:
+                model, done = cmodel, cdone
+            else:
+                last_reason = f"{last_reason}; with contact added: {creason}"
     wall = time.perf_counter() - t0
     info = {"attempts": record, "winner": done[0] if done else None, "tol": tol,
             "contact": info_contact}
