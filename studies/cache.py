@@ -2,7 +2,10 @@
 
 A point file is ``<root>/<key>.json`` where ``key`` is a SHA-256 over the study
 name, the point function's name, the point's canonical JSON and the code
-version (the sources of the study module and of what it declares it uses).  It is written
+version (the sources of the study module and of what it declares it uses).  Beside the
+result it keeps the repository files the computing process had loaded
+(:func:`studies.provenance.loaded_files`), so a run that reads the point back
+still knows what the point depends on.  It is written
 atomically (temporary file in the same folder, ``fsync``, ``os.replace``,
 ``fsync`` of the folder), so a reader sees either the old state or the complete
 new file.  Every file carries a checksum of its payload; a file that is
@@ -19,12 +22,13 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import numpy as np
 
 #: Format tag of a point file; bump it when the layout changes.
-POINT_FORMAT = "studies.point/1"
+#: /2 added ``payload.loaded``: a /1 file reads as invalid, so its point is recomputed.
+POINT_FORMAT = "studies.point/2"
 
 
 def to_jsonable(obj: Any) -> Any:
@@ -179,6 +183,23 @@ def _payload_checksum(payload: dict) -> str:
     return hashlib.sha256(canonical_json(payload).encode()).hexdigest()
 
 
+@dataclass(frozen=True)
+class CachedPoint:
+    """One point's result as stored, with what its computation loaded.
+
+    Attributes
+    ----------
+    result : dict
+        The point function's result after a JSON round trip.
+    loaded : tuple of str
+        Sorted repository-relative paths of the files the computing process
+        had loaded when the point finished (process-cumulative).
+    """
+
+    result: dict
+    loaded: tuple[str, ...]
+
+
 @dataclass
 class CacheStats:
     """Counts of one run's cache use (recorded in the provenance)."""
@@ -230,12 +251,13 @@ class PointCache:
             {"study": self.study, "function": function, "point": point, "code": self.code_version}
         )
 
-    def load(self, function: str, point: dict) -> dict | None:
+    def load(self, function: str, point: dict) -> CachedPoint | None:
         """Return the cached result of ``point``, or ``None`` if absent or invalid.
 
         A file is valid only when it parses, has the current format tag, was
-        written for this very key (study, function, point, code version) and its
-        checksum matches the payload.  Anything else counts in
+        written for this very key (study, function, point, code version), its
+        checksum matches the payload and the payload holds a result and a list
+        of loaded paths.  Anything else counts in
         ``stats.invalid`` and reads as absent, so the point is recomputed.
         """
         path = self.path(function, point)
@@ -257,17 +279,19 @@ class PointCache:
         expected = self._header(function, point)
         if doc.get("key") != path.stem or any(payload.get(k) != v for k, v in expected.items()):
             return self._invalid(path)
-        if "result" not in payload:
+        loaded = payload.get("loaded")
+        if "result" not in payload or not isinstance(loaded, list) or not all(isinstance(p, str) for p in loaded):
             return self._invalid(path)
         self.stats.hits += 1
-        return payload["result"]
+        return CachedPoint(payload["result"], tuple(loaded))
 
     def _invalid(self, path: Path) -> None:
         self.stats.invalid += 1
         self.stats.invalid_files.append(path.name)
         return None
 
-    def store(self, function: str, point: dict, result: dict, elapsed_s: float) -> dict:
+    def store(self, function: str, point: dict, result: dict, elapsed_s: float,
+              loaded: Iterable[str] = ()) -> CachedPoint:
         """Write ``point``'s result atomically and return it as read back.
 
         Parameters
@@ -281,11 +305,15 @@ class PointCache:
         elapsed_s : float
             Wall time of the computation in seconds (kept in the file, not in
             the study's numbers).
+        loaded : iterable of str
+            Repository-relative paths of the files the computing process had
+            loaded (covered by the checksum like the result).
 
         Returns
         -------
-        dict
-            ``result`` after a JSON round trip, identical to a later ``load``.
+        CachedPoint
+            ``result`` after a JSON round trip and the sorted ``loaded``,
+            identical to a later ``load``.
         """
         self.root.mkdir(parents=True, exist_ok=True)
         ignore = self.root / ".gitignore"
@@ -294,8 +322,9 @@ class PointCache:
         payload = self._header(function, point)
         payload["result"] = roundtrip(result)
         payload["elapsed_s"] = float(elapsed_s) if math.isfinite(elapsed_s) else None
+        payload["loaded"] = sorted(set(loaded))
         key = self.key(function, point)
         doc = {"format": POINT_FORMAT, "key": key, "sha256": _payload_checksum(payload), "payload": payload}
         atomic_write_text(self.root / f"{key}.json", json.dumps(doc, sort_keys=True, indent=1) + "\n")
         self.stats.computed += 1
-        return payload["result"]
+        return CachedPoint(payload["result"], tuple(payload["loaded"]))

@@ -1,15 +1,25 @@
-"""Provenance of a study run: code revision, package versions, machine, seeds."""
+"""Provenance of a study run: code revision, package versions, machine, seeds, loaded files.
+
+The *loaded record* says which files of the repository a run actually used:
+every process that computes points calls :func:`track_loads` (an audit hook
+that notes each file opened for reading) and reports :func:`loaded_files`
+(those files plus the sources of the repository's modules in ``sys.modules``);
+:func:`loaded_record` hashes their union for ``result.json``, and
+``python -m studies status`` calls the report stale when one of them differs
+at HEAD.
+"""
 
 from __future__ import annotations
 
 import datetime as _dt
+import hashlib
 import os
 import platform
 import subprocess
 import sys
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 #: Distributions whose versions every result.json records.
 PACKAGES = (
@@ -28,6 +38,142 @@ PACKAGES = (
 
 #: Paths listed in ``git.dirty_paths`` at most (the count is always complete).
 MAX_DIRTY_PATHS = 20
+
+#: Root of the checkout holding the studies package: "a file of the repository" lies under it.
+REPO_ROOT = Path(__file__).resolve().parents[1]
+
+#: Files that every loaded record holds, whatever the run opened (repository-relative).
+ALWAYS_LOADED = ("pyproject.toml",)
+
+#: Absolute paths this process opened for reading since :func:`track_loads` (filtered on use).
+_opened: set[str] = set()
+_tracking = False
+_WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT | os.O_TRUNC
+#: (root, path as seen) -> its repository-relative spelling or None (files do not move in a run).
+_relative: dict[tuple[Path, str], str | None] = {}
+
+
+def _note_open(event: str, args: tuple) -> None:
+    """Audit hook: remember the path of every file opened for reading (never raises)."""
+    if event != "open":
+        return
+    try:
+        path, _mode, flags = args
+        if isinstance(path, int) or (flags or 0) & _WRITE_FLAGS:
+            return  # a file descriptor, or a file the run writes (an output, not an input)
+        _opened.add(os.path.abspath(os.fsdecode(path)))  # the working directory may change later
+    except Exception:  # an audit hook that raises would make the open itself fail
+        return
+
+
+def track_loads() -> None:
+    """Start noting the files this process opens for reading (once per process).
+
+    Installs :func:`_note_open` with ``sys.addaudithook``; audit hooks cannot be
+    removed, so the set of opened files only grows (a process-cumulative
+    record, an over-approximation of what one point needs).  Files opened
+    before the first call are not seen; modules imported before it are, by
+    :func:`loaded_files`.
+    """
+    global _tracking
+    if not _tracking:
+        sys.addaudithook(_note_open)
+        _tracking = True
+
+
+def loaded_files(root: Path = REPO_ROOT) -> list[str]:
+    """Repository files this process has loaded: module sources and files opened for reading.
+
+    Parameters
+    ----------
+    root : Path
+        The repository root; files outside it, inside the interpreter's
+        environment (a ``.venv`` in the checkout) or in ``__pycache__`` are
+        left out.
+
+    Returns
+    -------
+    list of str
+        Sorted POSIX paths relative to ``root``: the ``__file__`` of every
+        module in ``sys.modules`` and every file opened since
+        :func:`track_loads`.  Relative paths let a Dask worker in another
+        checkout report what the caller's checkout holds.
+    """
+    root = Path(root).resolve()
+    paths = set(_opened)
+    for module in list(sys.modules.values()):
+        file = getattr(module, "__file__", None)
+        if isinstance(file, str):
+            paths.add(file)
+    out = set()
+    for text in paths:
+        key = (root, text)
+        if key not in _relative:
+            _relative[key] = _repository_path(root, text)
+        if _relative[key] is not None:
+            out.add(_relative[key])
+    return sorted(out)
+
+
+def _repository_path(root: Path, text: str) -> str | None:
+    """``text`` relative to ``root`` (POSIX), or None outside it, in the environment or in ``__pycache__``."""
+    path = Path(os.path.realpath(text))
+    if not path.is_relative_to(root) or "__pycache__" in path.parts:
+        return None
+    for env in (sys.prefix, sys.exec_prefix):  # a virtual environment inside the checkout
+        if path.is_relative_to(Path(env).resolve()):
+            return None
+    return path.relative_to(root).as_posix()
+
+
+def _git_visible(root: Path) -> set[str] | None:
+    """Files git tracks or would track under ``root`` (relative to it); None without git."""
+    try:
+        listing = subprocess.run(
+            ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+            cwd=root, capture_output=True, check=True, timeout=60,
+        ).stdout
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return {os.fsdecode(p) for p in listing.split(b"\0") if p}
+
+
+def sha256_file(path: Path) -> str:
+    """SHA-256 hex of a file's bytes."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def loaded_record(paths: Iterable[str], root: Path = REPO_ROOT) -> dict[str, str | None]:
+    """The ``"loaded"`` record of a run: repository-relative path -> SHA-256 of the file's bytes.
+
+    Parameters
+    ----------
+    paths : iterable of str
+        What the run's processes loaded (:func:`loaded_files` of each, and of
+        the points read from the cache).
+    root : Path
+        The repository root the paths are relative to.
+
+    Returns
+    -------
+    dict
+        Sorted by path; :data:`ALWAYS_LOADED` included.  Only files git
+        tracks or would track count as the repository's (ignored ones, such
+        as the point cache and numba's caches, are not code or data of a
+        commit); without git every path is kept.  A path that is no longer
+        a file maps to None.
+    """
+    root = Path(root)
+    wanted = set(paths)
+    visible = _git_visible(root)
+    if visible is not None:
+        wanted &= visible
+    wanted.update(ALWAYS_LOADED)
+    return {p: sha256_file(root / p) if (root / p).is_file() else None for p in sorted(wanted)}
 
 
 def package_versions(names: tuple[str, ...] = PACKAGES) -> dict[str, str | None]:
@@ -144,7 +290,10 @@ def utc_now() -> str:
 
 
 def collect(repo: Path, out_dir: Path, config: dict, command: list[str] | None = None) -> dict[str, Any]:
-    """Provenance known before the run (the runner adds times and cache counts).
+    """Provenance known before the run.
+
+    The runner adds the times, the executor, the cache counts and, once every
+    point is in, the ``"loaded"`` record (:func:`loaded_record`).
 
     Parameters
     ----------

@@ -4,15 +4,17 @@ A run of one study goes: configuration (full or quick, with ``--set``
 overrides) -> ``study.run(config, map_points)`` where every ``map_points(fn,
 points)`` call looks each point up in the per-point cache and sends the missing
 ones to the executor (in-process, local processes or a Dask cluster), storing
-each result atomically the moment it arrives -> ``result.json`` (numbers,
-claims, verdict, provenance) -> ``study.report`` (report.md, figures) ->
-``index.md``.  Killing a run loses at most the points in flight; rerunning the
+each result atomically the moment it arrives, with the repository files its
+process had loaded -> ``result.json`` (numbers, claims, verdict, provenance
+with the hashed ``"loaded"`` record of every process's files) ->
+``study.report`` (report.md, figures) -> ``index.md``.  Killing a run loses at most the points in flight; rerunning the
 same command resumes from the cache and gives the same numbers.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib
 import json
 import os
@@ -46,8 +48,8 @@ from studies.report import (
     write_json,
 )
 
-#: Root of the checkout holding the studies package (for the git provenance).
-REPO_ROOT = Path(__file__).resolve().parents[1]
+#: Root of the checkout holding the studies package (for the git provenance and the loaded record).
+REPO_ROOT = provenance.REPO_ROOT
 
 #: Default output folders of full and quick runs (relative to the working directory).
 DEFAULT_OUT = Path("reports")
@@ -90,7 +92,7 @@ def function_id(fn: Callable) -> tuple[str, str]:
     return module, qualname
 
 
-def compute_one(module: str, qualname: str, point: dict) -> tuple[dict, float]:
+def compute_one(module: str, qualname: str, point: dict) -> tuple[dict, float, list[str]]:
     """Worker entry point: import ``module.qualname``, compute one point.
 
     Parameters
@@ -106,14 +108,19 @@ def compute_one(module: str, qualname: str, point: dict) -> tuple[dict, float]:
         The function's result converted to plain JSON types.
     elapsed_s : float
         Wall time of the call in seconds.
+    loaded : list of str
+        Repository-relative paths of the files this process has loaded so far
+        (:func:`studies.provenance.loaded_files`; relative to this process's
+        own checkout).
     """
+    provenance.track_loads()
     fn = getattr(importlib.import_module(module), qualname)
     t0 = time.perf_counter()
     result = fn(point)
     elapsed = time.perf_counter() - t0
     if not isinstance(result, dict):
         raise StudyError(f"{module}.{qualname} returned a {type(result).__name__}, not a dict")
-    return to_jsonable(result), elapsed
+    return to_jsonable(result), elapsed, provenance.loaded_files(REPO_ROOT)
 
 
 def serial_map(fn: Callable[[dict], dict], points: Sequence[dict]) -> list[dict]:
@@ -127,6 +134,10 @@ def serial_map(fn: Callable[[dict], dict], points: Sequence[dict]) -> list[dict]
 
 # --------------------------------------------------------------------------- executors
 
+#: What an executor's ``run`` yields per point: index, result, wall time in seconds and the
+#: repository files the computing process had loaded (see :func:`compute_one`).
+Computed = tuple[int, dict, float, list[str]]
+
 
 class SerialExecutor:
     """Computes points one after the other in this process."""
@@ -139,11 +150,10 @@ class SerialExecutor:
     def __exit__(self, *exc) -> None:
         return None
 
-    def run(self, module: str, qualname: str, items: list[tuple[int, dict]]) -> Iterator[tuple[int, dict, float]]:
-        """Yield ``(index, result, elapsed_s)`` for each ``(index, point)``."""
+    def run(self, module: str, qualname: str, items: list[tuple[int, dict]]) -> Iterator[Computed]:
+        """Yield ``(index, result, elapsed_s, loaded)`` for each ``(index, point)``."""
         for i, point in items:
-            result, elapsed = compute_one(module, qualname, point)
-            yield i, result, elapsed
+            yield i, *compute_one(module, qualname, point)
 
 
 #: Environment variables that set the thread pools of the numerical libraries a worker loads
@@ -208,16 +218,15 @@ class ProcessExecutor:
                 proc.terminate()
             self.pool.shutdown(wait=False, cancel_futures=True)
 
-    def run(self, module: str, qualname: str, items: list[tuple[int, dict]]) -> Iterator[tuple[int, dict, float]]:
-        """Yield ``(index, result, elapsed_s)`` in completion order."""
+    def run(self, module: str, qualname: str, items: list[tuple[int, dict]]) -> Iterator[Computed]:
+        """Yield ``(index, result, elapsed_s, loaded)`` in completion order."""
         assert self.pool is not None
         pending = {self.pool.submit(compute_one, module, qualname, p): i for i, p in items}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 i = pending.pop(fut)
-                result, elapsed = fut.result()
-                yield i, result, elapsed
+                yield i, *fut.result()
 
 
 class DaskExecutor:
@@ -248,8 +257,8 @@ class DaskExecutor:
         if self.client is not None:
             self.client.close()
 
-    def run(self, module: str, qualname: str, items: list[tuple[int, dict]]) -> Iterator[tuple[int, dict, float]]:
-        """Yield ``(index, result, elapsed_s)`` in completion order."""
+    def run(self, module: str, qualname: str, items: list[tuple[int, dict]]) -> Iterator[Computed]:
+        """Yield ``(index, result, elapsed_s, loaded)`` in completion order."""
         from dask.distributed import as_completed
 
         tag = uuid.uuid4().hex[:8]
@@ -261,8 +270,7 @@ class DaskExecutor:
         }
         try:
             for fut in as_completed(list(futures), loop=self.client.loop):
-                result, elapsed = fut.result()
-                yield futures[fut], result, elapsed
+                yield futures[fut], *fut.result()
         finally:
             self.client.cancel([f for f in futures if not f.done()])
 
@@ -292,7 +300,8 @@ class CachedMapper:
 
     Looks every point up in the cache, computes the missing ones with the
     executor, stores each result atomically as it arrives and returns all
-    results in the order of ``points``.
+    results in the order of ``points``.  ``loaded`` collects the files every
+    point's process had loaded, computed now or read from the cache.
     """
 
     def __init__(self, study: Study, cache: PointCache, executor, *, fresh: bool = False,
@@ -305,6 +314,8 @@ class CachedMapper:
         self.n_points = 0
         #: points served from the cache (their wall time is not this run's)
         self.hits = 0
+        #: repository-relative paths loaded by the processes of this run's points
+        self.loaded: set[str] = set()
         self._digests: dict[str, str] = {}
 
     def _function_name(self, module: str, qualname: str) -> str:
@@ -327,7 +338,8 @@ class CachedMapper:
         for i, p in enumerate(normal):
             cached = None if self.fresh else self.cache.load(fname, p)
             if cached is not None:
-                results[i] = cached
+                results[i] = cached.result
+                self.loaded.update(cached.loaded)
                 self.hits += 1
             else:
                 todo.setdefault(self.cache.key(fname, p), []).append(i)
@@ -341,7 +353,7 @@ class CachedMapper:
             stream = self.executor.run(module, qualname, items)
             while True:
                 try:
-                    i, result, elapsed = next(stream)
+                    i, result, elapsed, loaded = next(stream)
                 except StopIteration:
                     break
                 except Exception as exc:
@@ -350,9 +362,10 @@ class CachedMapper:
                         f"({type(exc).__name__}: {exc}); the points finished before it are "
                         f"cached in {self.cache.root}; fix the cause and rerun to resume"
                     ) from exc
-                stored = self.cache.store(fname, normal[i], result, elapsed)
+                stored = self.cache.store(fname, normal[i], result, elapsed, loaded)
+                self.loaded.update(stored.loaded)
                 for j in [i, *duplicates[i]]:
-                    results[j] = stored
+                    results[j] = stored.result
                 bar.update(1 + len(duplicates[i]))
         return results
 
@@ -452,13 +465,17 @@ def run_study(
     Returns
     -------
     dict
-        The document written to ``out_dir/<name>/result.json``.
+        The document written to ``out_dir/<name>/result.json``; its
+        ``provenance.loaded`` maps every repository file that this process
+        or a worker loaded for the run (or that a cached point's process had
+        loaded), plus ``pyproject.toml``, to the SHA-256 of its bytes.
 
     Raises
     ------
     StudyError
         On a malformed study, a bad configuration or a failed point.
     """
+    provenance.track_loads()
     out = Path(out_dir) if out_dir is not None else (DEFAULT_QUICK_OUT if quick else DEFAULT_OUT)
     config = study.config(quick=quick, overrides=overrides)
     try:
@@ -483,6 +500,7 @@ def run_study(
     prov["finished_utc"] = provenance.utc_now()
     prov["executor"] = executor.label
     prov["cache"] = {"dir": str(cache.root), "points": mapper.n_points, **cache.stats.to_dict()}
+    prov["loaded"] = provenance.loaded_record(mapper.loaded.union(provenance.loaded_files(REPO_ROOT)), REPO_ROOT)
     result, claims = _split_claims(study, raw, quick=quick)
     doc = {
         "format": RESULT_FORMAT,
@@ -681,23 +699,61 @@ def run_summary(docs: Sequence[dict], errors: Sequence[str], status: int) -> str
     return f"summary: {studies}; claims: {claims}; exit {status}"
 
 
-#: Paths whose changes make a committed report stale (relative to the repository root).
+#: Paths whose changes make a committed report stale when its provenance has no ``"loaded"``
+#: record (reports written before the runner recorded what a run loaded).
 REPORT_DEPENDS = ("barhinge", "fem_reference", "studies", "data", "pyproject.toml")
+
+
+def head_hashes(top: Path | str, paths: Sequence[str]) -> dict[str, str | None]:
+    """SHA-256 of each file's bytes at HEAD, or None where HEAD has no such file.
+
+    Parameters
+    ----------
+    top : path
+        Root of the git checkout; ``paths`` are relative to it.
+    paths : sequence of str
+        POSIX paths (one ``git cat-file --batch`` reads them all).
+    """
+    paths = list(dict.fromkeys(paths))
+    if not paths:
+        return {}
+    spec = "".join(f"HEAD:{p}\n" for p in paths).encode()
+    data = subprocess.run(["git", "cat-file", "--batch"], cwd=top, input=spec, capture_output=True,
+                          check=True, timeout=120).stdout
+    out: dict[str, str | None] = {}
+    pos = 0
+    for path in paths:
+        eol = data.index(b"\n", pos)
+        header = data[pos:eol].split()
+        pos = eol + 1
+        if len(header) != 3:  # "<name> missing" (or ambiguous): not at HEAD
+            out[path] = None
+            continue
+        size = int(header[2])
+        body = data[pos:pos + size]
+        pos += size + 1  # the content is followed by a newline
+        out[path] = hashlib.sha256(body).hexdigest() if header[1] == b"blob" else None
+    return out
 
 
 def report_status(out_dir: Path) -> list[dict]:
     """Whether each report under ``out_dir`` is clean and current against HEAD.
 
     A report is *dirty* when its provenance records a tree with uncommitted
-    changes (or no commit at all); it is *stale* when any path of
-    :data:`REPORT_DEPENDS` differs between the commit in its provenance and
-    HEAD of the repository holding ``out_dir`` (``git diff --name-only``), or
-    when that commit is not in the repository.
+    changes (or no commit at all).  It is *stale* when a file of its
+    ``"loaded"`` record (every repository file the run's processes loaded,
+    with its SHA-256) differs at HEAD of the repository holding ``out_dir``
+    or is gone there; a change of any other file leaves it current.  A report
+    without that record (written before the runner kept one) is judged by
+    the old rule: stale when any path of :data:`REPORT_DEPENDS` differs
+    between the commit in its provenance and HEAD (``git diff
+    --name-only``), or when that commit is not in the repository.
 
     Returns
     -------
     list of dict
         Per report: ``study``, ``commit``, ``dirty`` (bool), ``stale`` (bool),
+        ``rule`` (``"loaded"`` or ``"depends"``, the rule that judged it),
         ``changed`` (the changed paths, at most 20), ``n_changed`` and
         ``problem`` (why it could not be compared, or None).
 
@@ -717,9 +773,10 @@ def report_status(out_dir: Path) -> list[dict]:
     except (OSError, subprocess.SubprocessError) as exc:
         raise StudyError(f"{out_dir}: not inside a git checkout with a commit ({exc}); "
                          "`status` compares each report's commit with HEAD") from exc
-    rows = []
+    rows: list[dict] = []
+    judged: list[tuple[dict, dict]] = []  # (row, its loaded record)
     for path in sorted(Path(out_dir).glob("*/result.json")):
-        row = {"study": path.parent.name, "commit": None, "dirty": True, "stale": True,
+        row = {"study": path.parent.name, "commit": None, "dirty": True, "stale": True, "rule": "depends",
                "changed": [], "n_changed": 0, "problem": None}
         rows.append(row)
         try:
@@ -728,10 +785,15 @@ def report_status(out_dir: Path) -> list[dict]:
             row["problem"] = f"unreadable result.json ({exc})"
             continue
         row["study"] = doc.get("study", row["study"])
-        g = doc.get("provenance", {}).get("git", {})
+        prov = doc.get("provenance", {})
+        g = prov.get("git", {})
         commit = g.get("commit")
         row["commit"] = commit
         row["dirty"] = g.get("dirty") is not False
+        if isinstance(prov.get("loaded"), dict):
+            row["rule"] = "loaded"
+            judged.append((row, prov["loaded"]))
+            continue
         if not commit:
             row["problem"] = "no commit recorded"
             continue
@@ -741,6 +803,10 @@ def report_status(out_dir: Path) -> list[dict]:
         diff = subprocess.run(["git", "diff", "--name-only", commit, head, "--", *REPORT_DEPENDS],
                               cwd=top, capture_output=True, text=True, check=True, timeout=60)
         changed = [ln for ln in diff.stdout.splitlines() if ln.strip()]
+        row.update(stale=bool(changed), changed=changed[:20], n_changed=len(changed))
+    at_head = head_hashes(top, sorted({p for _, record in judged for p in record}))
+    for row, record in judged:
+        changed = [p for p, digest in record.items() if digest is None or at_head[p] != digest]
         row.update(stale=bool(changed), changed=changed[:20], n_changed=len(changed))
     return rows
 
@@ -753,16 +819,18 @@ def _cmd_status(args: argparse.Namespace) -> int:
     if not rows:
         print(f"{out}: no result.json under it")
         return EXIT_OK
+    old_rule = f"no loaded record: any change under {', '.join(REPORT_DEPENDS)} counts"
     for r in rows:
         tree = "DIRTY tree" if r["dirty"] else "clean tree"
         where = f"commit {r['commit'][:10]}" if r["commit"] else "no commit"
+        shown = ", ".join(r["changed"][:5]) + (", ..." if r["n_changed"] > 5 else "")
         if r["problem"]:
             state = f"STALE: {r['problem']}"
-        elif r["stale"]:
-            shown = ", ".join(r["changed"][:5]) + (", ..." if r["n_changed"] > 5 else "")
-            state = f"STALE: {r['n_changed']} file(s) changed since: {shown}"
+        elif r["rule"] == "loaded":
+            state = f"STALE: {r['n_changed']} loaded file(s) differ at HEAD: {shown}" if r["stale"] else "current"
         else:
-            state = "current"
+            state = (f"STALE: {r['n_changed']} file(s) changed since: {shown}" if r["stale"] else "current")
+            state += f" ({old_rule})"
         print(f"{r['study']}: {where}, {tree}, {state}")
     bad = [r["study"] for r in rows if r["dirty"] or r["stale"]]
     print(f"status: {len(rows)} reports, {len(bad)} dirty or stale" + (f" ({', '.join(bad)})" if bad else ""))
@@ -791,6 +859,7 @@ def main(argv: list[str] | None = None) -> int:
     interrupted by signal N.
     """
     argv = list(sys.argv[1:] if argv is None else argv)
+    provenance.track_loads()  # before the studies are imported: their data files count too
     args = build_parser().parse_args(argv)
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     if args.command == "check":

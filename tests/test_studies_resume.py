@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:  # the fixture is imported as tests.studies_fixture
     sys.path.insert(0, str(ROOT))
 
-from studies.cache import PointCache, atomic_write_text  # noqa: E402
+from studies.cache import CachedPoint, PointCache, atomic_write_text  # noqa: E402
 from studies.registry import load_study  # noqa: E402
 from studies.runner import ProcessExecutor, main, run_study  # noqa: E402
 from tests import studies_fixture as fx  # noqa: E402
@@ -157,11 +157,13 @@ def test_damaged_point_files_are_recomputed_not_read(tmp_path):
 def test_point_cache_load_rejects_each_kind_of_damage(tmp_path):
     cache = PointCache(tmp_path, "s", "v1")
     point = {"n": 3}
-    cache.store("m:f", point, {"x": 0.25}, elapsed_s=0.1)
+    stored = cache.store("m:f", point, {"x": 0.25}, elapsed_s=0.1, loaded=["b.py", "a.py", "b.py"])
     path = cache.path("m:f", point)
     good = path.read_text()
-    assert cache.load("m:f", point) == {"x": 0.25}
-    damaged = [good[:-10], "", "null", "[1, 2]", good.replace("0.25", "0.5"), "\udcff"]
+    assert stored == cache.load("m:f", point) == CachedPoint({"x": 0.25}, ("a.py", "b.py"))
+    damaged = [good[:-10], "", "null", "[1, 2]", good.replace("0.25", "0.5"), "\udcff",
+               good.replace('"a.py"', '"c.py"'),  # the loaded list is under the checksum too
+               good.replace("studies.point/2", "studies.point/1")]  # a file without loaded paths
     for text in damaged:
         path.write_text(text, errors="surrogateescape")
         assert cache.load("m:f", point) is None, text[:40]

@@ -340,7 +340,7 @@ def test_process_workers_share_the_cores_one_thread_pool_each(monkeypatch):
         monkeypatch.delenv(v, raising=False)
     before = dict(os.environ)
     with runner.ProcessExecutor(2) as ex:
-        got = [r for _, r, _ in ex.run("tests.studies_fixture", "thread_env_point", [(0, {}), (1, {})])]
+        got = [r for _, r, _, _ in ex.run("tests.studies_fixture", "thread_env_point", [(0, {}), (1, {})])]
     share = str(max(1, provenance.usable_cpus() // 2))
     for r in got:
         assert r["pid"] != os.getpid()
