@@ -6,7 +6,7 @@ Total potential (model units):
             + sum_faces E_t - f_ext . (x - x0)
 
 with the terms of `barhinge.terms.bars`, `.hinges` and `.faces`, plus the
-self-contact penalty of `barhinge.contact` when the scene names ``"contact"``
+self-contact barrier of `barhinge.contact.barrier` when the scene names ``"contact"``
 (``Model.contact``; None otherwise, and then nothing of it is built or run).
 Hinge angles
 are tracked continuously against ``Model.hinge_state`` (the angles of the last
@@ -163,7 +163,7 @@ class Model:
             self.face_k = np.zeros(0)
             self.face_rest = np.zeros((0, 3))
         self.face_areas = area
-        #: the self-contact term (`barhinge.contact.ContactTerm`), built only when the scene names it
+        #: the self-contact term (`barhinge.contact.barrier.BarrierTerm`), built only when the scene names it
         self.contact = None
         if "contact" in use:
             self.contact = self._contact_term(tri, params)
@@ -389,20 +389,40 @@ class Model:
         return h
 
     def _contact_term(self, tri, params):
-        """The `barhinge.contact.ContactTerm` of the scene's thickness, in model units.
+        """The `barhinge.contact.barrier.BarrierTerm` of the scene's thickness, in model units.
 
-        Penalty stiffness: ``scene.contact_stiffness`` (default
-        `barhinge.contact.term.STIFFNESS`) times the median bar stiffness;
-        skin `barhinge.contact.term.SKIN` times the contact distance.
+        ``dmin`` = ``scene.thickness`` (model units), ``dhat`` =
+        `barhinge.contact.barrier.DHAT` times it; barrier stiffness
+        `barhinge.contact.barrier.kappa_for` of the median bar stiffness and
+        ``scene.contact_stiffness`` (default `barhinge.contact.barrier.STIFFNESS`).
+        Refuses (`SceneError`) a rest state whose layers are already closer than
+        the thickness (the barrier's energy is infinite there).
         """
-        from .contact import term as _contact
+        from .contact import barrier as _barrier
 
         kb = np.asarray(params.bar_k, dtype=np.float64)
         k_bar = float(np.median(kb)) if kb.size else 1.0
         rel = self.scene.contact_stiffness
-        rel = _contact.STIFFNESS if rel is None else float(rel)
-        delta = float(self.scene.thickness) * self.scale
-        return _contact.ContactTerm(tri, delta, rel * k_bar, _contact.SKIN * delta, self.x0)
+        rel = _barrier.STIFFNESS if rel is None else float(rel)
+        dmin = float(self.scene.thickness) * self.scale
+        dhat = _barrier.DHAT * dmin
+        term = _barrier.BarrierTerm(tri, self.x0, dmin, dhat,
+                                    _barrier.kappa_for(k_bar, dmin, dhat, rel))
+        gap = term.min_distance(self.x0)
+        if gap <= dmin:
+            raise SceneError(
+                f"{where(self.scene.mesh.source)}two triangles or edges that share no vertex are "
+                f"{gap / self.scale:.3g} apart at rest, not more than the thickness "
+                f"{self.scene.thickness:.3g}: give a thickness below the gaps of the rest state")
+        return term
+
+    def collision_free_fraction(self, x: np.ndarray, x_next: np.ndarray) -> float:
+        """Largest fraction in [0, 1] of the straight step ``x -> x_next`` (n, 3, model units)
+        that brings no two primitives closer than the contact term's thickness
+        (`barhinge.contact.barrier.BarrierTerm.max_step`); 1.0 without the contact term."""
+        if self.contact is None:
+            return 1.0
+        return self.contact.max_step(x, x_next)
 
     def _law_bars(self, x, eout, grad, coo):
         """`barhinge.laws.model_bars` on this model's bars; returns their energy."""

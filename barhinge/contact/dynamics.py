@@ -1,56 +1,70 @@
-"""The contact force pass of the explicit solver (`barhinge.solvers.explicit`).
+"""The contact pass of the explicit solver (`barhinge.solvers.explicit`): barrier force and CCD cut.
 
-Each step adds the penalty force at the positions of the start of the step
-(`barhinge.contact.penalty.forces_with` and
-`barhinge.contact.edges.subtract_gradient`, on the skin lists of
-`barhinge.contact.term`) to the external loads and takes one step of the
-solver's own kernel, so the contact force enters the semi-implicit Euler (or
+Each step adds the barrier force at the positions of the start of the step
+(`barhinge.contact.barrier.BarrierTerm.gradient`, on its skin-list
+candidates) to the external loads and takes one step of the solver's own
+numba kernel, so the contact force enters the semi-implicit Euler (or
 Verlet) update like every other force.
 
-No tunnelling in one step
--------------------------
-After every step the largest nodal displacement (``max |v| dt``: the step
-moves every node by v dt in both schemes) is compared with a quarter of the
-contact distance delta. The distance from a node to a triangle (or between two
-edges) changes by at most the sum of the largest displacements of its four
-nodes, so below that bound it changes by at most delta / 2 per step: a node
-(an edge) cannot pass from outside the contact zone (d >= delta) through the
-triangle (the edge, d = 0) in one step without ending some step inside the
-zone, where the penalty pushes it back. A step that moves some node further
-(Origami Simulator's dynamics moves nodes fast while a fold starts) is checked
-instead by the crossing tests of `barhinge.contact.crossing` between the
-states before and after it; a crossing raises `SolverDivergedError` naming the
-node and the triangle, or the two edges (reduce the time step). The time step
-is bounded by the penalty's stiffness as well
-(`barhinge.contact.term.ContactTerm.stable_dt`).
+No crossing, ever
+-----------------
+The step is then cut, before the next one starts, to its collision-free
+fraction by continuous collision detection (`BarrierTerm.max_step`, CCD with
+``min_distance`` = the thickness): if the straight path from the start of
+the step to its end brings two primitives within the thickness at fraction
+alpha < 1, the state is put back to ``start + CUT alpha (end - start)`` and
+the velocity to the one of that shorter move (``(x - start) / dt``, in both
+schemes, so Verlet's previous state stays the start).  The cut only takes
+energy out of the step.
+
+The CCD check is skipped while it cannot find anything: with ``g`` the
+smallest distance between two primitives at the last checked state x_c and
+``mu`` the largest nodal displacement since, no distance has changed by more
+than ``2 mu`` (the distance of two primitives moves by at most the sum of
+the largest displacements of their nodes), so while ``2 mu < STEP_FRACTION
+(g - dmin)`` every state of the straight paths since x_c keeps every pair
+further than dmin and the numba kernel runs on without a check.
+
+Time step
+---------
+The barrier's normal stiffness grows without bound as a gap closes, so no
+fixed time step is stable at every gap: the solver's step is bounded by the
+barrier's stiffness at the gap ``dmin + STABLE_GAP dhat``
+(`BarrierTerm.stable_dt`), and closer than that the CCD cut above limits the
+step (it never lets a pair reach dmin and takes the kinetic energy of the
+part of the step it removes).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from ..errors import SolverDivergedError
-from . import crossing, edges, penalty
+from .term import max_displacement
 
-#: Largest displacement of a node in one step, as a fraction of the contact distance,
-#: below which no crossing test is needed (module doc).
-STEP_FRACTION = 0.25
+#: The CCD check is skipped while twice the largest displacement since the last check is
+#: below this fraction of the smallest gap's margin over the thickness (module doc).
+STEP_FRACTION = 0.5
+#: A step cut by CCD at fraction alpha is taken to ``CUT alpha`` (module doc).
+CUT = 0.5
 
 
 def advance(state, k: int, run, args: tuple, fext_index: int, dt_index: int) -> None:
-    """Take ``k`` explicit steps of ``state`` (an `ExplicitState`) with the contact force.
+    """Take ``k`` explicit steps of ``state`` (an `ExplicitState`) with the barrier force and the
+    CCD cut (module doc).
 
     Parameters
     ----------
     state : barhinge.solvers.explicit.ExplicitState
+        Its ``x`` (n, 3) and ``v`` (n, 3) are advanced in place (model units); it keeps the
+        last CCD-checked state as ``contact_ref`` (n, 3) and its smallest gap as
+        ``contact_gap`` between calls, and counts the cut steps in ``contact_cuts``.
     k : int
     run : callable
         The solver's step kernel (``run_steps`` or ``run_steps_parallel``),
         called with ``args`` for one step at a time.
     args : tuple
         Its arguments; ``args[0]`` (the step count) is replaced by 1 and
-        ``args[fext_index]`` (the external forces) by loads plus contact force.
+        ``args[fext_index]`` (the external forces) by loads minus the barrier gradient.
     fext_index, dt_index : int
         Positions in ``args`` of the external forces and of the time step (the
         Verlet switch follows it).
@@ -59,39 +73,30 @@ def advance(state, k: int, run, args: tuple, fext_index: int, dt_index: int) -> 
     term.accept(None)  # dynamics has its own guard (module doc), not the static one
     loads = state.model.loads
     fext = np.empty_like(loads)
-    limit = STEP_FRACTION * term.delta
     call = list(args)
     call[0] = 1
     call[fext_index] = fext
-    x, v, dt, verlet = state.x, state.v, float(args[dt_index]), bool(args[dt_index + 1])
+    x, v, dt = state.x, state.v, float(args[dt_index])
+    ref = getattr(state, "contact_ref", None)
+    if ref is None or ref.shape != x.shape:
+        ref = state.contact_ref = x.copy()
+        state.contact_gap = term.min_distance(x)
+        state.contact_cuts = 0
+    before = np.empty_like(x)
+    grad = np.empty_like(x)
     for _ in range(k):
-        term.update(x)
-        penalty.forces_with(x, term.pairs, term.k, term.delta, loads, fext)
-        edges.subtract_gradient(x, term.edge_pairs, term.edge_prm, term.k, term.delta, fext)
+        grad[:] = 0.0
+        term.gradient(x, grad)
+        np.subtract(loads, grad, out=fext)
+        before[:] = x
         run(*call)
-        # the step's displacement: v dt in both schemes (Verlet sets v = (x' - x) / dt)
-        if max_speed(v) * dt > limit:
-            before = state.xprev if verlet else x - v * dt
-            node, tri = crossing.first_crossing(before, x, term.faces)
-            if node >= 0:
-                raise SolverDivergedError(
-                    f"explicit solver: node {node} passed through triangle {tri} in one step (it "
-                    f"moved {np.linalg.norm(x[node] - before[node]):.3g}, contact distance "
-                    f"{term.delta:.3g}); use a smaller time step (dt)")
-            e, f = crossing.first_edge_crossing(before, x, term.edges)
-            if e >= 0:
-                a, b = term.edges[e], term.edges[f]
-                raise SolverDivergedError(
-                    f"explicit solver: edge ({a[0]}, {a[1]}) passed through edge ({b[0]}, {b[1]}) "
-                    f"in one step (contact distance {term.delta:.3g}); use a smaller time step (dt)")
-
-
-@njit(cache=True)
-def max_speed(v):
-    """Largest |v_i| over the nodes."""
-    m = 0.0
-    for i in range(v.shape[0]):
-        s = v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
-        if s > m:
-            m = s
-    return np.sqrt(m)
+        if 2.0 * max_displacement(x, ref) < STEP_FRACTION * (state.contact_gap - term.dmin):
+            continue
+        alpha = term.max_step(before, x)
+        if alpha < 1.0:
+            a = CUT * alpha
+            x[:] = before + a * (x - before)
+            v[:] = (x - before) / dt
+            state.contact_cuts += 1
+        ref[:] = x
+        state.contact_gap = term.min_distance(x)

@@ -21,6 +21,12 @@ python-merlin2 run it:
 Displacement control moves one degree of freedom by equal steps and solves for
 equilibrium with Newton, halving the step when Newton fails.
 
+With the ``contact`` term every iterate (predictor and corrections) is cut
+to its collision-free fraction by continuous collision detection
+(`barhinge.Model.collision_free_fraction`) before it is taken; a
+displacement-control predictor that would bring two layers within the
+thickness is refused like a failed increment.
+
 Both return a :class:`EquilibriumPath`: load factor (or reaction), monitored
 displacement, positions and fold angles per increment, iterations, and the
 limit points where the path turned.  A path that cannot be followed (the
@@ -159,6 +165,23 @@ def _angles(model, x):
     return np.pi - fa, fa
 
 
+def _cut(model, x0, u, du, rows=None):
+    """Collision-free fraction (CCD, `barhinge.Model.collision_free_fraction`) of the move
+    ``u -> u + du`` (flat dofs; ``du`` on ``rows`` when given) from positions ``x0 + u``.
+
+    Only called where the model has the contact term: every iterate of the
+    corrector and every predictor is cut by it before it is taken."""
+    from .newton import free_fraction
+
+    step = np.zeros_like(u)
+    if rows is None:
+        step[:] = du
+    else:
+        step[rows] = du
+    n = model.n_nodes
+    return free_fraction(model, (x0 + u).reshape(n, 3), (x0 + u + step).reshape(n, 3))
+
+
 def _accept(model, x0, u):
     """Tell a model that tracks hinge branches (``Model.track``) the accepted state."""
     if hasattr(model, "track"):
@@ -252,6 +275,7 @@ def mgdcm(model, *, load=None, lambda_bar=0.01, max_increments=100, tol=1e-6, ma
     lam = 0.0
     rows_u, rows_lam, iters = [u.copy()], [0.0], []
     attempts = 0
+    contact = getattr(model, "contact", None) is not None
     gsp0 = None
     dupp1 = None
     sign = 1.0
@@ -287,6 +311,9 @@ def mgdcm(model, *, load=None, lambda_bar=0.01, max_increments=100, tol=1e-6, ma
             else:
                 dl = -(dup1 @ dur) / (dup1 @ dup)
             du = dl * dup + dur
+            if contact:  # the iterate, (u, lambda) together, cut to its collision-free part
+                a = _cut(model, x0, u, du, free)
+                du, dl = a * du, a * dl
             u[free] += du
             lam += dl
             err = np.linalg.norm(du)
@@ -409,21 +436,28 @@ def displacement_control(model, node, dof, target, *, steps=50, tol=1e-6, max_it
     floor = abs(step) * 2.0 ** -10 if min_step is None else float(min_step)
     rows_u, rows_r, iters = [u.copy()], [0.0], []
     attempts = 0
+    contact = getattr(model, "contact", None) is not None
     moved = 0.0
     h = step
     while abs(moved) < abs(target) - 1e-12 * abs(target):
         attempts += 1
         h = np.sign(target) * min(abs(h), abs(target) - abs(moved))
         u_start = u.copy()
-        u[imp] += h
+        # with contact a predictor that would bring two layers within the thickness is
+        # refused like a failed increment (halved), before it is taken
+        blocked = contact and _cut(model, x0, u, np.array([h]), [imp]) < 1.0
+        if not blocked:
+            u[imp] += h
         converged = False
         it = 0
-        for it in range(max_iter):
+        for it in range(0 if blocked else max_iter):
             g, K = fint_K((x0 + u).reshape(n, 3))
             r = g.ravel() - F
             X = _solve2(K[free][:, free], -r[free])
             if X is None:
                 break
+            if contact:
+                X = _cut(model, x0, u, X, free) * X
             u[free] += X
             err = np.linalg.norm(X)
             if not np.isfinite(err) or err > 1e8:
@@ -485,12 +519,15 @@ def load_control(model, load_factors, *, load=None, tol=1e-8, max_iter=50, monit
     x0 = np.asarray(model.x0, dtype=float).ravel()
     u = np.zeros(3 * n)
     rows_u, rows_lam, iters = [u.copy()], [0.0], []
+    contact = getattr(model, "contact", None) is not None
     for lam in load_factors:
         for it in range(max_iter):
             g, K = fint_K((x0 + u).reshape(n, 3))
             X = _solve2(K[free][:, free], (lam * F - g.ravel())[free])
             if X is None or not np.all(np.isfinite(X)):
                 break
+            if contact:
+                X = _cut(model, x0, u, X, free) * X
             u[free] += X
             if np.linalg.norm(X) <= tol:
                 break

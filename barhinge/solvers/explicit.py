@@ -327,7 +327,7 @@ class ExplicitState:
                 m._hinge_laws, m.hinge_law, self.hinge_lp[0], self.hinge_lp[1], self.peer_branch)
         if m.contact is not None:
             # ---- self-contact (barhinge.contact.dynamics): one step at a time with the
-            # penalty force added to the loads (args[6]), dt args[19], the tunnelling check
+            # barrier force added to the loads (args[6]), dt args[19], each step cut by CCD
             from ..contact import dynamics as _contact
 
             if self.parallel:
@@ -508,7 +508,7 @@ def solve(scene_or_model, *, max_steps=100_000, tol=1e-6, steps=None, check_ever
     model = _explicit_model(scene_or_model)
     dt = model.dt if dt is None else dt
     if model.contact is not None:
-        # ---- self-contact: the penalty's stiffness bounds the step too (ContactTerm.stable_dt)
+        # ---- self-contact: the barrier's stiffness bounds the step too (BarrierTerm.stable_dt)
         dt = min(dt, model.contact.stable_dt(model.masses,
                                              getattr(model.scene.stiffness, "dt_factor", 0.9)))
     integration = integration or model.integration

@@ -14,7 +14,9 @@ is minimised at a sequence of continuation factors ``0 = t_0 < t_1 < ... = 1``
   search starts at a tenth of the last shift that was needed), so every step
   is a descent direction even where ``K`` is indefinite; at a stable
   equilibrium ``tau = 0`` and convergence is quadratic.  Steps are capped to a
-  largest nodal displacement of ``max_step`` times the sheet radius, then an
+  largest nodal displacement of ``max_step`` times the sheet radius, with the
+  ``contact`` term cut to their collision-free fraction by continuous
+  collision detection (`barhinge.Model.collision_free_fraction`), then an
   Armijo backtracking line search on the energy (sufficient decrease 1e-4,
   halving) accepts them; near the solution, where energy differences drown in
   round-off, a slack of 1e-12 |E| is allowed.  Where ``K`` was indefinite the
@@ -169,6 +171,15 @@ POLISH_TOL = 1e-6
 QUARTER_FROM = 1000
 
 
+def free_fraction(model, x: np.ndarray, x_next: np.ndarray) -> float:
+    """Collision-free fraction in [0, 1] of the step ``x -> x_next`` (n, 3, model units):
+    `barhinge.Model.collision_free_fraction` (CCD), 1.0 for a model without it or without the
+    contact term.  Every solver's step goes through this before it is taken."""
+    if getattr(model, "contact", None) is None or not hasattr(model, "collision_free_fraction"):
+        return 1.0
+    return float(model.collision_free_fraction(x, x_next))
+
+
 def default_first_step(model) -> float:
     """Default first continuation step of `solve`: 1 below `QUARTER_FROM` nodes, else 1/4.
 
@@ -293,6 +304,9 @@ class _Newton:
         d[prob.free] = v
         d = d.reshape(prob.n, 3)
         d *= 1e-3 * _radius(prob.x0) / float(np.max(np.linalg.norm(d, axis=1)))
+        if getattr(prob.model, "contact", None) is not None:
+            # the escape step, either way, is cut to a collision-free fraction (CCD)
+            d *= min(free_fraction(prob.model, x, x + d), free_fraction(prob.model, x, x - d))
         e_plus, e_minus = prob.energy(x + d), prob.energy(x - d)
         if e_minus < e_plus or (e_minus == e_plus and v[np.argmax(np.abs(v))] < 0):
             d = -d
@@ -355,6 +369,11 @@ class _Newton:
                 d *= self.cap / longest
             slope = float(np.dot(gf, d.reshape(-1)[free]))
             alpha = 1.0
+            contact = getattr(prob.model, "contact", None) is not None
+            if contact:
+                # the trial step is first cut to its collision-free fraction (CCD,
+                # `barhinge.Model.collision_free_fraction`), then backtracked
+                alpha = free_fraction(prob.model, x, x + d)
             slack = 1e-12 * abs(e0)
             for _ in range(50):
                 xt = x + alpha * d
@@ -369,6 +388,8 @@ class _Newton:
                 # energy keeps falling (at most to the displacement cap)
                 stretch = self.cap / max(float(np.max(np.linalg.norm(d, axis=1))), 1e-300)
                 while alpha * 2.0 <= stretch:
+                    if contact and free_fraction(prob.model, x, x + 2.0 * alpha * d) < 1.0:
+                        break
                     e_next = prob.energy(x + 2.0 * alpha * d)
                     if not (np.isfinite(e_next) and e_next < et):
                         break

@@ -223,28 +223,17 @@ def _kernel_ok(model) -> bool:
             and not getattr(model, "_hinge_laws", True) and getattr(model, "contact", None) is None)
 
 
-def _contact_step_limit(model) -> float:
-    """Largest nodal displacement per step with the contact term (inf without it).
+def _cut(model, x: np.ndarray, step: np.ndarray) -> float:
+    """Collision-free fraction of the step ``x -> x + step`` with the contact term (CCD,
+    `barhinge.Model.collision_free_fraction`); 1.0 without it.
 
-    A quarter of the contact distance (`barhinge.contact.dynamics.STEP_FRACTION`): the
-    distance of a node to a triangle then changes by at most half the contact
-    distance per step, so no node passes through a layer without ending some step
-    inside the contact zone, where the penalty pushes it back (the argument of
-    `barhinge.contact.dynamics`).  Relaxation takes its steps in pseudo-time with
-    fictitious masses, so only this bound, not the masses, rules out tunnelling.
+    Relaxation takes its steps in pseudo-time with fictitious masses, so nothing
+    but this cut keeps a step from carrying a node through a layer: every step
+    is scaled by it before it is taken (and the velocity with it).
     """
-    term = getattr(model, "contact", None)
-    if term is None:
-        return np.inf
-    from ..contact.dynamics import STEP_FRACTION
+    from .newton import free_fraction
 
-    return STEP_FRACTION * term.delta
-
-
-def _bounded(step: np.ndarray, limit: float) -> np.ndarray:
-    """``step`` (n, 3) scaled down so that no node moves further than ``limit``."""
-    worst = float(np.sqrt(np.max(np.sum(step * step, axis=1), initial=0.0)))
-    return step if worst <= limit else step * (limit / worst)
+    return free_fraction(model, x, x + step)
 
 
 def _newton_finish(model, x, tol, auto_supports, callback, clock, history, step0):
@@ -393,7 +382,7 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
     ke_old = 0.0
     last_mass = 0
     kernel = use_kernel and not fire and _kernel_ok(model)
-    limit = _contact_step_limit(model)
+    contact = getattr(model, "contact", None) is not None
     if kernel:
         theta = np.ascontiguousarray(model.hinge_state, dtype=np.float64).copy()
         x_hold = x.copy()  # the kernel holds x[fixed] at these values
@@ -468,19 +457,21 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
                 if fnorm > 0.0:
                     v = (1.0 - alpha) * v + alpha * np.sqrt(np.sum(v * v)) * f / fnorm
             v[fixed] = 0.0
-            if np.isfinite(limit):
-                v = _bounded(dt * v, limit) / dt
+            if contact:
+                v = _cut(model, x, dt * v) * v
             x = x + dt * v
         else:
             # leapfrog with kinetic damping (Topping & Ivanyi 2008, eq. 3.13-3.19)
             a = f / masses
             v = v + (0.5 if ke_old == 0.0 else 1.0) * a
             v[fixed] = 0.0
-            if np.isfinite(limit):
-                v = _bounded(v, limit)
             ke = 0.5 * float(np.sum(masses * v * v))
             if ke < ke_old:
-                x = x - 0.5 * v + 0.5 * a  # = x_n - v_(n-1/2) / 2, the KE peak
+                if contact:  # the move back to the KE peak, cut by CCD like every step
+                    back = 0.5 * a - 0.5 * v
+                    x = x + _cut(model, x, back) * back
+                else:
+                    x = x - 0.5 * v + 0.5 * a  # = x_n - v_(n-1/2) / 2, the KE peak
                 v[:] = 0.0
                 ke_old = 0.0
                 restarts += 1
@@ -491,6 +482,9 @@ def solve(model, *, method: str = DEFAULT_METHOD, tol: float = 1e-10, max_steps:
                     if prob.supports_degenerate(x) and prob.refresh_supports(x):
                         fixed, x_fixed = _held(prob, x, v)
             else:
+                if contact:
+                    v = _cut(model, x, v) * v
+                    ke = 0.5 * float(np.sum(masses * v * v))
                 ke_old = ke
                 x = x + v
         if not kernel:
