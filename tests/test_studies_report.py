@@ -177,6 +177,10 @@ def test_status_flags_dirty_and_stale_reports_from_git_history(tmp_path, capsys)
     assert main(["status", "--out", str(repo / "reports")]) == 1
     out = capsys.readouterr().out
     assert "clean_one: commit " in out and "clean tree, current" in out and "dirty_one" in out
+    # reports without a loaded record say which rule judged them
+    assert out.count("(no loaded record: any change under barhinge, fem_reference, studies, data, "
+                     "pyproject.toml counts)") == 2
+    assert rows["clean_one"]["rule"] == "depends"
     _report(repo, "dirty_one", first, dirty=False)
     assert main(["status", "--out", str(repo / "reports")]) == 0
     # a change of the physics code after the run makes both stale
