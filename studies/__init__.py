@@ -121,9 +121,23 @@ claim holds, 1 some claim fails, 2 bad usage, 3 a study could not be run,
 
 ``status`` reads every ``result.json`` under ``--out`` (default
 ``reports/``) and says whether it was generated from a clean tree and whether
-it is stale: the code it depends on (``barhinge/``, ``fem_reference/``,
-``studies/``, ``data/``, ``pyproject.toml``) changed between the commit in
-its provenance and HEAD.  It exits 1 when any report is dirty or stale.
+it is stale.  A run records in its provenance the ``"loaded"`` record: every
+file of the repository that a process computing it loaded (the runner, each
+``--jobs`` worker, each Dask worker: the sources of the repository's modules
+in ``sys.modules`` and the files opened for reading, such as crease patterns
+under ``data/`` or ``barhinge/io/viewer.js``), with the SHA-256 of its bytes,
+plus ``pyproject.toml``; files git ignores (the point cache, ``__pycache__``,
+a ``.venv``) are left out.  Each cached point keeps the files its process had
+loaded, so a run resumed or served from the cache records them too.  A
+report is stale when a recorded file differs at HEAD or is gone there; a
+change of any other file leaves it current, and ``status`` names the changed
+files.  The record over-approximates: a process's set only grows, and the
+runner's process imports every registered study when it starts, so their
+modules are in every record.  A report without the record (written before
+it existed) is judged by the old rule, which ``status`` names: stale when
+anything under ``barhinge/``, ``fem_reference/``, ``studies/``, ``data/`` or
+``pyproject.toml`` changed between the commit in its provenance and HEAD.
+``status`` exits 1 when any report is dirty or stale.
 """
 
 
