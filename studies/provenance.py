@@ -161,7 +161,7 @@ def loaded_record(paths: Iterable[str], root: Path = REPO_ROOT) -> dict[str, str
     Returns
     -------
     dict
-        Sorted by path; :data:`ALWAYS_LOADED` included.  Only files git
+        Sorted by path; :data:`ALWAYS_LOADED` included where it exists.  Only files git
         tracks or would track count as the repository's (ignored ones, such
         as the point cache and numba's caches, are not code or data of a
         commit); without git every path is kept.  A path that is no longer
@@ -172,7 +172,7 @@ def loaded_record(paths: Iterable[str], root: Path = REPO_ROOT) -> dict[str, str
     visible = _git_visible(root)
     if visible is not None:
         wanted &= visible
-    wanted.update(ALWAYS_LOADED)
+    wanted.update(p for p in ALWAYS_LOADED if (root / p).is_file())
     return {p: sha256_file(root / p) if (root / p).is_file() else None for p in sorted(wanted)}
 
 
