@@ -7,8 +7,9 @@ ones to the executor (in-process, local processes or a Dask cluster), storing
 each result atomically the moment it arrives, with the repository files its
 process had loaded -> ``result.json`` (numbers, claims, verdict, provenance
 with the hashed ``"loaded"`` record of every process's files) ->
-``study.report`` (report.md, figures) -> ``index.md``.  Killing a run loses at most the points in flight; rerunning the
-same command resumes from the cache and gives the same numbers.
+``study.report`` (report.md, figures) -> ``index.md``.  Killing a run loses
+at most the points in flight; rerunning the same command resumes from the
+cache and gives the same numbers.
 """
 
 from __future__ import annotations
