@@ -1,5 +1,10 @@
 """Self-contact (barhinge.contact): kernels against finite differences, closed forms of a
-folded crease, force balance through contact, detection, and no change without the term."""
+folded crease, force balance through contact, detection, and no change without the term.
+
+The scene's ``contact`` term is the IPC barrier (`barhinge.contact.barrier`, its own tests in
+test_contact_barrier.py); the tests here of the penalty's closed forms (gap ``delta - F / k``)
+build the penalty term (`barhinge.contact.term.ContactTerm`, kept in the package) through the
+``with_penalty`` fixture."""
 
 import numpy as np
 import pytest
@@ -11,6 +16,27 @@ from barhinge.errors import SceneError
 from barhinge.scene import TERMS
 
 CONTACT = TERMS + ("contact",)
+
+
+def _penalty_term(self, tri, params):
+    """The penalty `ContactTerm` of the scene (what `Model._contact_term` built before the
+    barrier): stiffness ``contact_stiffness`` (default 50) x the median bar stiffness."""
+    from barhinge.contact import term as _contact
+
+    kb = np.asarray(params.bar_k, dtype=np.float64)
+    k_bar = float(np.median(kb)) if kb.size else 1.0
+    rel = self.scene.contact_stiffness
+    rel = _contact.STIFFNESS if rel is None else float(rel)
+    delta = float(self.scene.thickness) * self.scale
+    return _contact.ContactTerm(tri, delta, rel * k_bar, _contact.SKIN * delta, self.x0)
+
+
+@pytest.fixture
+def with_penalty(monkeypatch):
+    """Models built in the test get the penalty contact term (its static steps guarded by its
+    own crossing test, `ContactTerm.energy`, not by CCD)."""
+    monkeypatch.setattr(bh.Model, "_contact_term", _penalty_term)
+    monkeypatch.setattr(bh.Model, "collision_free_fraction", lambda self, x, x_next: 1.0)
 
 
 def _blocks(v):
@@ -66,8 +92,9 @@ def test_penalty_is_zero_beyond_the_contact_distance():
 
 
 def test_model_contact_gradient_and_hessian_match_finite_differences():
+    # (the barrier: the penalty's version of this test had thickness 0.3, more than the gaps)
     sc = bh.Scene(bh.triangulate(bh.patterns.single_crease(1.0, np.pi)), percent=1.0,
-                  terms=CONTACT, thickness=0.3)
+                  terms=CONTACT, thickness=0.045)
     m = bh.Model(sc)
     rng = np.random.default_rng(1)
     x = m.x0.copy()
@@ -76,7 +103,9 @@ def test_model_contact_gradient_and_hessian_match_finite_differences():
     x[right, 0] *= -1.0
     x[right, 2] += 0.1 * m.scale
     x += 1e-3 * rng.normal(size=x.shape)
-    assert len(m.contact.active(x)) >= 2
+    assert len(m.contact.distances(x)) + len(m.contact.edge_distances(x)) >= 1
+    assert np.isfinite(m.energy(x))
+    assert m.contact.dmin < m.contact.min_distance(x) < m.contact.dmin + m.contact.dhat
     g = m.gradient(x)
     h = m.hessian(x).toarray()
     assert np.array_equal(h, h.T)
@@ -101,8 +130,10 @@ def _diagonal_crease():
                             [[0, 1, 2], [0, 2, 3]], source="diagonal").validate()
 
 
-@pytest.mark.parametrize("solver", ["newton", "relax", "auto"])
-def test_single_crease_at_100_percent_stops_with_its_layers_thickness_apart(solver):
+# (no "relax": relaxation's steps are bounded by CCD for the barrier now, not by the quarter
+# contact distance the penalty needs; relaxation with the barrier: test_contact_barrier.py)
+@pytest.mark.parametrize("solver", ["newton", "auto"])
+def test_single_crease_at_100_percent_stops_with_its_layers_thickness_apart(solver, with_penalty):
     t = 0.02
     sc = bh.Scene(_diagonal_crease(), percent=1.0, terms=CONTACT, thickness=t,
                   contact_stiffness=20.0)
@@ -143,7 +174,7 @@ def _stacked_flaps(opening):
 
 
 @pytest.mark.parametrize("solver", ["newton", "relax"])
-def test_two_stacked_flaps_pressed_together_carry_the_load_through_contact(solver):
+def test_two_stacked_flaps_pressed_together_carry_the_load_through_contact(solver, with_penalty):
     t = 0.02
     pat = _stacked_flaps(np.arcsin(0.015 * np.sqrt(2.0)))  # node 1 0.015 from the other flap
     up = np.sign(pat.vertices[1, 2])
@@ -242,7 +273,7 @@ def test_without_contact_no_contact_code_runs_and_results_are_bit_identical(monk
     with the contact kernels restored gives the same bits (no hidden state)."""
     import hashlib
 
-    from barhinge.contact import dynamics, penalty, term
+    from barhinge.contact import barrier, dynamics, penalty, term
 
     def sha(a):
         return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
@@ -264,6 +295,7 @@ def test_without_contact_no_contact_code_runs_and_results_are_bit_identical(monk
 
     with monkeypatch.context() as mp:
         mp.setattr(term, "ContactTerm", refuse)
+        mp.setattr(barrier, "BarrierTerm", refuse)
         mp.setattr(dynamics, "advance", refuse)
         for name in ("energy", "gradient", "hessian_values", "forces_with"):
             mp.setattr(penalty, name, refuse)
@@ -296,13 +328,14 @@ def test_explicit_free_contact_event_conserves_momentum_and_energy():
     for _ in range(60):
         st.advance(10, dt, False)
         touched = max(touched, m.energy_terms(st.x)["contact"])
-        closest = min(closest, m.contact.distances(st.x).min(initial=np.inf))
+        closest = min(closest, m.contact.min_distance(st.x))
     p1 = (m.masses[:, None] * st.v).sum(axis=0)
     assert touched > 0.0  # the node met the layer ...
     assert (st.v[1] - st.v[[0, 2, 3]].mean(axis=0)) @ normal < 0.0  # ... and bounced off it
     assert np.abs(p1 - p0).max() <= 1e-12 * np.abs(m.masses[1] * st.v).max() + 1e-15
     assert energy() == pytest.approx(e0, rel=1e-2)  # symplectic Euler: bounded error O(dt)
-    assert 0.0 < closest < t * m.scale  # inside the contact zone, never through the layer
+    # inside the barrier's range (dmin, dmin + dhat), never within the thickness
+    assert m.contact.dmin < closest < m.contact.dmin + m.contact.dhat
 
 
 def test_result_valid_fold_follows_the_intersections():
@@ -315,7 +348,7 @@ def test_result_valid_fold_follows_the_intersections():
 
 
 def test_default_path_with_contact_passes_over_an_attempt_that_converged_through_itself(
-        monkeypatch):
+        monkeypatch, with_penalty):
     # squareBase at 100 % with the node-to-triangle term alone (the edge term and the edge
     # guard patched out): Newton's first attempt converges (relative residual below 1e-8) to a
     # state where one pair of non-adjacent triangles crosses, since an edge passes through an
@@ -508,7 +541,7 @@ def test_crossing_guard_sees_an_edge_pass_through_an_edge(monkeypatch):
         assert not term.crossed(near + 0.25 * (down - near))
 
 
-def test_open_sink_base_with_contact_folds_without_intersection():
+def test_open_sink_base_with_contact_folds_without_intersection(with_penalty):
     """openSinkBase at 100 % with contact: every attempt of the default path converged through
     itself with the node-to-triangle term alone (an edge passes through an edge on Newton's
     straight steps, unseen by that term's guard); with the edge term it certifies."""
@@ -539,22 +572,8 @@ def test_open_sink_base_with_contact_folds_without_intersection():
         xm[i] -= step
         col = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).reshape(-1) / (2 * step)
         assert np.abs(col - h[:, i]).max() <= 1e-5 * np.abs(h).max()
-    # and the explicit pass adds the same force, edge pairs included, to the loads
-    from barhinge.contact import dynamics
-    from barhinge.solvers.explicit import ExplicitState
-
-    st = ExplicitState(m)
-    st.x[:] = x
-    seen = []
-    args = [None] * 21
-    args[19], args[20] = 1e-12, False
-    dynamics.advance(st, 1, lambda *call: seen.append(np.array(call[6])), tuple(args), 6, 19)
-    g = np.zeros_like(x)
-    m.contact.gradient(x, g)
-    g_nodes = np.zeros_like(x)
-    penalty.gradient(x, m.contact.pairs, m.contact.k, m.contact.delta, g_nodes)
-    assert np.abs(g - g_nodes).max() > 1e-3 * np.abs(g).max()  # the edge pairs push too
-    assert np.abs(seen[0] - (m.loads - g)).max() <= 1e-12 * np.abs(g).max()
+    # (the explicit pass is the barrier's now, barhinge.contact.dynamics: its force is the
+    # barrier's gradient, tested in test_contact_barrier.py)
 
 
 def _stack(n, offset, thickness=0.02):
@@ -572,7 +591,7 @@ def _stack(n, offset, thickness=0.02):
 
 
 @pytest.mark.parametrize("offset", [False, True])
-def test_edge_pairs_the_first_test_drops_have_zero_weight_on_perturbed_stacks(offset):
+def test_edge_pairs_the_first_test_drops_have_zero_weight_on_perturbed_stacks(offset, with_penalty):
     """The first test of every edge pair (`edges._interior`, on the closest-point parameters'
     numerators) drops only pairs the energy does not act on: on the flat stacks of
     benchmarks/contact.py, every node moved by up to skin / 2 (the list's rebuild bound), the
