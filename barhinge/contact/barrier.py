@@ -79,8 +79,15 @@ of `barhinge.contact.crossing`).
 Cost (benchmarks/contact_barrier.py)
 ------------------------------------
 Explicit solver on the 10,201-node accordion stack of four layers (1.5
-thickness apart, every node in the barrier's range of the next layer), one
-core: MEASURED.
+thickness apart, every node in the barrier's range of the next layer; 88,709
+pairs in the collision set), one thread, same dt (the barrier's): 283.9
+steps/s without contact, 3.3 steps/s with it (305 ms a step, 86 times the
+step without contact; a loaded 2-core machine).  Most of it is ipctk: the
+collision set from the candidates plus the barrier gradient, 220 ms a step;
+a broad-phase build 44 ms (5 in 10 steps); one CCD call 143 ms (skipped on
+most steps, `barhinge.contact.dynamics`).  The barrier's time step is
+0.10 of the bars' alone (`stable_dt`), so per unit of simulated time the
+explicit solver with contact is about 860 times slower on this stack.
 """
 
 from __future__ import annotations
