@@ -1,18 +1,24 @@
-"""Self-contact of a folded sheet: detection of self-intersections and a penalty contact term.
+"""Self-contact of a folded sheet: detection of self-intersections and contact terms.
+
+* `barhinge.contact.barrier`: the ``contact`` term of a scene (``terms=(...,
+  "contact")`` with ``thickness``): the IPC barrier with the thickness as its
+  minimum distance, on ipctk, and the CCD cut every solver step goes through
+  (`barhinge.Model.collision_free_fraction`).
 
 * `barhinge.contact.detect`: pairs of non-adjacent triangles that intersect
   and their penetration depth (`find`, `Intersections`); every `barhinge.Result`
   carries them as ``self_intersections`` and the certificate refuses a state
   that intersects itself.
-* `barhinge.contact.term`: the ``contact`` term of a scene (``terms=(...,
-  "contact")`` with ``thickness``), a node-to-triangle penalty
+* `barhinge.contact.term`: the former ``contact`` term, kept but built by
+  no scene: a node-to-triangle penalty
   (`barhinge.contact.penalty`) and an edge-to-edge penalty
   (`barhinge.contact.edges`) on skin neighbour lists built by the spatial
   hash of `barhinge.contact.grid`, with a crossing guard for static steps
   (`barhinge.contact.crossing`).
 """
 
+from .barrier import BarrierTerm
 from .detect import Intersections, find
 from .term import ContactTerm
 
-__all__ = ["ContactTerm", "Intersections", "find"]
+__all__ = ["BarrierTerm", "ContactTerm", "Intersections", "find"]
