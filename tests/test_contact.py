@@ -225,14 +225,22 @@ def test_detection_matches_all_pairs_brute_force_on_a_crumpled_sheet():
     x[:, 2] = 0.3 * rng.normal(size=len(x))
     x[:, :2] += 0.05 * rng.normal(size=(len(x), 2))
     found = detect.find(x, tri, eps=1e-9)
-    brute = set()
+    brute, around = set(), set()
     for s in range(len(tri)):
         for t in range(s + 1, len(tri)):
-            if set(tri[s]) & set(tri[t]):
-                continue
-            if detect.pair_depth(x, tri, s, t, 1e-9) >= 0:
-                brute.add((s, t))
-    assert brute and set(map(tuple, found.pairs.tolist())) == brute
+            shared = set(tri[s]) & set(tri[t])
+            if not shared:
+                if detect.pair_depth(x, tri, s, t, 1e-9) >= 0:
+                    brute.add((s, t))
+            elif len(shared) == 1:  # the shared-vertex kind, on its own kernel
+                (v,) = shared
+                a, b = (i for i in tri[s] if i != v)
+                c, d = (i for i in tri[t] if i != v)
+                if detect.shared_vertex_depth(x, v, a, b, c, d, 1e-9) >= 0:
+                    around.add((s, t))
+    pairs = dict(zip(map(tuple, found.pairs.tolist()), found.kinds.tolist()))
+    assert brute and {p for p, k in pairs.items() if k == detect.DISJOINT} == brute
+    assert {p for p, k in pairs.items() if k == detect.SHARED_VERTEX} == around
 
 
 def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one_as_a_fold():
@@ -251,8 +259,8 @@ def test_no_intersection_on_valid_folds_and_the_certificate_refuses_one_as_a_fol
     m.hinge_state = np.array(r.fold_angles[m.hinge_edges])
     inter = detect.Intersections(np.array([[0, 2]]), np.array([0.1]), 1e-9)
     cert = certify(m, x, tol=1e-6, intersections=inter)
-    # the equilibrium verdict stays the residual's; the fold verdict is refused
-    assert cert.status == "converged" and not cert.valid_fold
+    # an equilibrium (residual within tol) whose layers cross is never "converged"
+    assert cert.status == "self-intersecting" and not cert.valid_fold and cert.equilibrium
     assert cert.self_intersections == 1 and "not a valid fold" in "\n".join(cert.lines())
 
 
@@ -375,11 +383,12 @@ def test_default_path_with_contact_passes_over_an_attempt_that_converged_through
         listed = crossing.listed_crossing
         mp.setattr(crossing, "listed_crossing", lambda xa, xt, p, e: listed(xa, xt, p, e[:0]))
         newton = bh.fold(scene, solver="newton")
-        assert newton.status == "converged" and newton.self_intersections.count > 0
+        assert newton.status == "self-intersecting" and newton.self_intersections.count > 0
+        assert newton.certificate.equilibrium
         res = bh.fold(scene, attempts=["newton"])
     first = res.info["attempts"][0]
-    assert first["outcome"].startswith("not converged") and "intersecting" in first["outcome"]
-    assert res.info["winner"] is None
+    assert first["outcome"].startswith("self-intersecting: ") and "pairs of triangles" in first["outcome"]
+    assert res.info["winner"] is None and res.status == "self-intersecting"
 
 
 def _edge_fd(x, prm, k, delta, length=np.inf):

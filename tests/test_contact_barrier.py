@@ -148,9 +148,10 @@ def test_a_step_through_a_triangle_is_cut_before_it_crosses():
     assert term.min_distance(at) > DMIN and np.isfinite(term.energy(at))
     for a in np.linspace(0.0, alpha, 17):
         assert term.min_distance(x + a * (through - x)) > DMIN
-    # the static guard: after accept, the straight path to the end state is a crossing
+    # the path test: after accept, the straight path to the end state is a crossing; the energy
+    # is the state's own (the solvers cut every step by max_step before they take it)
     term.accept(x)
-    assert term.crossed(through) and term.energy(through) == np.inf
+    assert term.crossed(through) and np.isfinite(term.energy(through))
     assert not term.crossed(at)
     # and the model's one entry point
     sc = bh.Scene(_diagonal_crease(), terms=CONTACT, thickness=0.01)

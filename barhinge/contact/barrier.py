@@ -317,12 +317,19 @@ class BarrierTerm:
 
     # --------------------------------------------------------- energies
     def energy(self, x: np.ndarray) -> float:
-        """Barrier energy at ``x`` (model energy units); +inf where a pair is within dmin or the
-        path from the accepted state crossed (`crossed`); NaN only for non-finite ``x``."""
+        """Barrier energy of the state ``x`` (model energy units); +inf where a pair is within
+        dmin; NaN only for non-finite ``x``.
+
+        A function of the state alone: the path to ``x`` is the solvers' to check, and every
+        step of every solver is cut by `max_step` before it is taken.  (A test of the straight
+        path from the last accepted state here, `crossed`, made the energy of a Newton
+        corrector's iterates infinite whenever that chord, not the path taken, met a layer: on
+        the bird base at 100 % Newton then stalled at its first stage of 1e-4, and converged
+        in 7.5 s without it.)"""
         x = np.ascontiguousarray(x, dtype=np.float64)
         if not np.all(np.isfinite(x)):
             return float("nan")
-        if self.min_distance(x) <= self.dmin or self.crossed(x):
+        if self.min_distance(x) <= self.dmin:
             return float("inf")
         return float(self.potential(self.collisions(x), self.mesh, np.asfortranarray(x)))
 
