@@ -51,14 +51,19 @@ Steps
 -----
 Every solver step is cut by continuous collision detection before it is
 taken (`BarrierTerm.max_step`, `barhinge.Model.collision_free_fraction`):
-`ipctk.compute_collision_free_stepsize` with ``min_distance = dmin``, its
-tight-inclusion CCD (Wang, Ferguson, Schneider, Jiang, Attene, Panozzo,
-"A Large-scale Benchmark and an Inclusion-based Algorithm for Continuous
-Collision Detection", ACM TOG 40(5), 2021) on the candidates of its broad
-phase, gives the largest alpha in [0, 1] for which the straight path from
-x to x + alpha (x_next - x) keeps every pair further than dmin (conservative:
-ipctk rescales the time of impact by 0.8 and the iteration cap
-`CCD_MAX_ITERATIONS` returns a lower bound).
+`ipctk.compute_collision_free_stepsize` with ``min_distance = dmin`` and the
+additive CCD of Codimensional IPC (Li, Kaufman, Jiang 2021, sec. 5:
+conservative, it advances by lower bounds of the time of impact, so the
+fraction it returns never carries a pair within dmin), on the candidates of
+its broad phase, gives the largest alpha in [0, 1] for which the straight
+path from x to x + alpha (x_next - x) keeps every pair further than dmin.
+Measured on the bird base at 100 % with contact (Newton, 204 CCD calls, the
+layers of the flat fold a thickness apart): 0.32 s for the whole fold with
+the additive CCD, 7.4 s with ipctk's tight-inclusion CCD (Wang et al., ACM
+TOG 40(5), 2021) at its default tolerance and an iteration cap of 1e4 (35 ms
+a call near contact; 5 s a call on a relaxation step of the single crease
+at ipctk's own cap of 1e7), 0.59 s with its tolerance loosened to 1e-3; the
+same final state to 1e-12.
 
 Neighbour list
 --------------
@@ -105,11 +110,6 @@ DHAT = 1.0
 STIFFNESS = 1.0
 #: Neighbour-list skin relative to dmin + dhat.
 SKIN = 0.5
-#: Iteration cap of the tight-inclusion CCD (ipctk's default is 1e7).  Past the cap it
-#: returns its conservative lower bound on the time of impact, so a smaller cap only
-#: shortens steps: on a relaxation step of the single crease the default took 5 s, 1e4
-#: took 4 ms and cut the step at 0.359 instead of 0.365.
-CCD_MAX_ITERATIONS = 10_000
 #: The explicit time step is bounded by the barrier's normal stiffness at the gap
 #: ``dmin + STABLE_GAP dhat`` (`BarrierTerm.stable_dt`).
 STABLE_GAP = 0.25
@@ -210,8 +210,7 @@ class BarrierTerm:
                                         np.asfortranarray(self.faces, dtype=np.int32))
         self.potential = ipctk.BarrierPotential(self.dhat, self.kappa)
         self.candidates = ipctk.Candidates()
-        self.ccd = ipctk.TightInclusionCCD(ipctk.TightInclusionCCD.DEFAULT_TOLERANCE,
-                                           CCD_MAX_ITERATIONS)
+        self.ccd = ipctk.AdditiveCCD()  # module doc, Steps: the CCD of Codimensional IPC
         self.xref = None
         self.rebuilds = 0
         self.accepted = None
