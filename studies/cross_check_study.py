@@ -133,7 +133,9 @@ def _scene(spec, material):
         scene = bh.Scene(mesh, stiffness=paper, terms=terms, percent=1.0)
         return scene, None, mesh.vertices_3d, size
     scene = bh.Scene(mesh, stiffness=paper, terms=terms, percent=spec["percent"])
-    result = bh.fold(scene)
+    # the contact-free model's equilibrium, as the shell's (studies.crosscheck._state); its
+    # status (fold_status) says when the layers cross
+    result = bh.fold(scene, contact="off")
     return scene, result, result.positions, size
 
 
@@ -147,7 +149,7 @@ def pattern_point(point: dict) -> dict:
     fold_s = time.perf_counter() - t0
     out = {"name": spec["name"], "nodes": scene.mesh.n_vertices, "facets": len(scene.mesh.faces),
            "fold_s": fold_s, "fold_status": "at rest" if result is None else result.status, "cases": []}
-    if result is not None and not result.converged:
+    if result is not None and not result.equilibrium:
         return out
     for case, force in spec["cases"]:
         f, supports = natural_load_case(scene.mesh, X, case, force * size)

@@ -443,9 +443,9 @@ def _state(state, scene, fold_options):
         if scene.mesh.n_vertices != state.positions.shape[0]:
             raise SceneError(f"cross_check: the Result has {state.positions.shape[0]} nodes but the "
                              f"scene {scene.mesh.n_vertices}; pass the scene it was folded from")
-        if not state.converged:
-            raise SceneError(f"cross_check: the Result is {state.status!r}; the linearisation needs a "
-                             "converged equilibrium (fold again with a tighter budget)")
+        if not state.equilibrium:
+            raise SceneError(f"cross_check: the Result is {state.status!r}; the linearisation needs an "
+                             "equilibrium (fold again with a tighter budget)")
         return scene, np.asarray(state.positions, dtype=float), None
     if not isinstance(state, bh.Scene):
         raise SceneError(f"cross_check: pass a barhinge Scene or Result, got {type(state).__name__}")
@@ -457,8 +457,12 @@ def _state(state, scene, fold_options):
                 float(np.abs(model.loads).max(initial=0.0)), 1e-300)
     if float(np.abs(np.where(model.fixed_dofs, 0.0, g)).max()) <= 1e-10 * scale:
         return state, model.to_pattern_units(model.x0), None  # already at equilibrium
+    # the linearisation is about an equilibrium of the contact-free model, as the shell has no
+    # contact: the default path adds no contact (its status says when the layers cross)
+    if fold_options.get("solver", "auto") == "auto":
+        fold_options = {"contact": "off", **fold_options}
     result = bh.fold(state, **fold_options)
-    if not result.converged:
+    if not result.equilibrium:
         raise SceneError(f"cross_check: folding the scene ended {result.status!r} "
                          f"({result.certificate.reason if result.certificate else ''}); pass a "
                          "converged Result instead, or fold_options with a larger budget")
@@ -1310,9 +1314,11 @@ def main_check(args) -> int:
                          percent=args.percent)
         print(f"{args.pattern}: {mesh.n_vertices} nodes, {len(mesh.faces)} triangles; E = {args.E:g}, "
               f"nu = {args.nu:g}, t = {t:g}, L* = {lstar:g} (pattern units); folding to {args.percent:g}")
-        result = bh.fold(scene)
+        result = bh.fold(scene, contact="off")  # the contact-free model, as the shell (see _state)
         print(f"fold: {result.status}, residual {result.certificate.residual:.2e}, {result.wall_time:.1f} s")
-        if not result.converged:
+        if result.status == "self-intersecting":
+            print(f"warning: {result.certificate.reason}", file=sys.stderr)
+        if not result.equilibrium:
             print("error: the fold did not converge; cannot linearise about it", file=sys.stderr)
             return 3
         for case in args.load:

@@ -297,3 +297,28 @@ def test_relaxation_and_explicit_far_from_contact_equal_the_runs_without_it():
             assert np.abs(c - a).max() <= 1e-12 * size, solver
         else:  # relax: without contact its compiled kernel, with it the Python loop
             assert np.abs(c - a).max() <= 1e-6 * size, solver
+
+
+def test_newton_with_contact_cuts_its_secant_predictor_too():
+    """brochurefold at 50 % (a paper-like sheet, contact at its thickness): Newton's secant
+    predictor between continuation stages was not cut by CCD and carried a layer through
+    another (one crossing pair at the end, the same as without contact); cut, it folds valid."""
+    import warnings
+
+    from studies.data import data_dir
+
+    path = data_dir() / "patterns" / "origami-simulator" / "assets" / "SimpleFolds" / "brochurefold.svg"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = bh.triangulate(bh.load(path))
+    size = float(np.ptp(mesh.vertices, axis=0).max())
+    paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
+    terms = ("bars", "fold_hinges", "facet_hinges")
+    free = bh.fold(bh.Scene(mesh, stiffness=paper, terms=terms, percent=0.5), solver="newton")
+    assert free.status == "self-intersecting" and free.self_intersections.count >= 1
+    scene = bh.Scene(mesh, stiffness=paper, terms=terms + ("contact",), thickness=0.01 * size,
+                     percent=0.5)
+    r = bh.fold(scene, solver="newton")
+    assert r.status == "converged" and r.self_intersections.count == 0
+    m = bh.Model(scene)
+    assert m.contact.min_distance(m.from_pattern_units(r.positions)) > m.contact.dmin

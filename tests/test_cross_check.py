@@ -331,8 +331,10 @@ def _folded_paper(name):
     size = float(np.ptp(mesh.vertices, axis=0).max())
     paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01 * size, crease_length_scale=0.1 * size)
     scene = bh.Scene(mesh, stiffness=paper, terms=TERMS, percent=0.5)
-    result = bh.fold(scene)
-    assert result.converged
+    # the contact-free model's equilibrium, as cross_check linearises (its layers may cross:
+    # brochurefold at 50 % has one crossing pair)
+    result = bh.fold(scene, contact="off")
+    assert result.certificate.equilibrium
     return mesh, size, scene, result
 
 

@@ -14,7 +14,13 @@ def test_quick_run_reports_gaps_as_limitations(tmp_path):
     run_study(load_study("studies.cross_check_study"), quick=True, out_dir=tmp_path, progress=False)
     doc = json.loads((tmp_path / "cross_check" / "result.json").read_text())
     claims = {c["name"]: c for c in doc["claims"]}
-    assert doc["verdict"] == "pass"
+    # the waterbomb tessellation at 30 % is an equilibrium of the contact-free model whose layers
+    # cross (369 pairs of disjoint triangles, up to 1.8 % of the sheet deep; the IPC Toolkit's
+    # has_intersections agrees): its fold claim fails with that status, and it is the only one
+    folds = {p["name"]: p["fold_status"] for p in doc["result"]["patterns"]}
+    assert folds == {"miura": "converged", "waterbomb": "self-intersecting", "kresling": "at rest"}
+    failed = {c["name"] for c in doc["claims"] if c["verdict"] == "fail"}
+    assert failed == {"waterbomb_folds"} and doc["verdict"] == "fail"
     # the closed-form anchor is checked even in the quick run
     for name in ("strip_shell_closed_form", "strip_shell_rotation", "strip_bh_rotation"):
         assert (claims[name]["kind"], claims[name]["verdict"]) == ("accuracy", "pass")
@@ -22,7 +28,7 @@ def test_quick_run_reports_gaps_as_limitations(tmp_path):
     names = {p["name"] for p in doc["result"]["patterns"]}
     assert names == {"miura", "waterbomb", "kresling"}
     for p in doc["result"]["patterns"]:
-        assert claims[f"{p['name']}_folds"]["verdict"] == "pass"
+        assert claims[f"{p['name']}_folds"]["verdict"] == ("fail" if p["name"] == "waterbomb" else "pass")
         assert p["cases"]
         for c in p["cases"]:
             key = f"{p['name']}_{c['name'].replace('-', '_')}"
@@ -51,7 +57,7 @@ def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_b
     spec = CONFIG["patterns"][1]
     assert spec["name"] == "waterbomb" and spec["levels"] == [4, 8, 16]
     scene, result, X, size = _scene(spec, MATERIAL)
-    assert result.converged
+    assert result.certificate.equilibrium  # of the contact-free model; its layers cross (above)
     for case, force in spec["cases"]:
         f, sup = natural_load_case(scene.mesh, X, case, force * size)
         c = cross_check(result, {case: f}, scene=scene, supports=sup, levels=(2, 4, 8, 16)).cases[case]

@@ -48,8 +48,10 @@ def test_crease_folded_through_itself_is_tracked_not_wrapped():
     """A hinge driven beyond 180 deg (percent 1.2 of a 180 deg valley) keeps a continuous angle."""
     target = np.pi
     r = fold(Scene(two_triangles(target), percent=1.2), max_steps=200_000, tol=1e-9)
-    assert r.converged
+    assert r.certificate.equilibrium and r.certificate.residual <= 1e-9
     assert abs(r.fold_angles[0] - 1.2 * np.pi) < 1e-6  # 216 deg, not -144 deg
+    # ... and a crease past 180 deg has carried one face through the other: no valid fold
+    assert r.status == "self-intersecting" and list(r.self_intersections.over_folded) == [0]
 
 
 def _rigid_folding_angles(p, alpha, theta, a_edge_axis):

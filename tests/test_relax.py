@@ -71,7 +71,9 @@ def test_relax_agrees_with_newton_on_real_scenes(name, method):
     scene = SCENES[name]()
     ref = newton.run(scene)
     res = relax.run(scene, method=method)
-    assert res.converged and res.info["residual"] <= 1e-10
+    # equilibria of the contact-free model (the bird at 60 % crosses itself in both)
+    assert res.certificate.equilibrium and res.info["residual"] <= 1e-10
+    assert res.status == ref.status
     lo, hi = scene.mesh.bounding_box()
     size = float(np.linalg.norm(hi - lo))
     err = np.abs(rigid_align(res.positions, ref.positions) - ref.positions).max() / size

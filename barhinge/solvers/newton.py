@@ -608,6 +608,10 @@ def solve(model, *, tol: float = 1e-10, step_tol: float = STEP_TOL, max_iter: in
             if x_prev is not None:
                 x_pred = x + (t_new - t_done) / (t_done - t_prev) * (x - x_prev)
             x_pred = prob.apply_prescribed(x_pred)
+            if x_pred is not x:
+                # the secant predictor is a step too: cut by CCD like every other (module doc);
+                # uncut, it carried a layer of brochurefold at 50 % through another with contact
+                x_pred = x + free_fraction(model, x, x_pred) * (x_pred - x)
             final = t_new == 1.0
             stall = None
             stage_tol = tol if final else step_tol
