@@ -194,15 +194,19 @@ def test_cli_help_names_order():
     assert "--order SPEC" in run.stdout
 
 
-def test_docs_example_runs():
+def test_docs_example_runs(tmp_path):
+    """Every Python block of docs/fold-order.md, in order, from a folder where ``data/`` is the
+    repository's (the paths are the checkout's) and the files written stay out of it."""
     text = open(os.path.join(ROOT, "docs", "fold-order.md"), encoding="utf-8").read()
     blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert blocks
+    assert len(blocks) == 2
+    (tmp_path / "data").symlink_to(os.path.join(ROOT, "data"))
     cwd = os.getcwd()
-    os.chdir(ROOT)
+    os.chdir(tmp_path)
     try:
         for code in blocks:
             exec(compile(code, "docs/fold-order.md", "exec"), {})
+        assert (tmp_path / "bird-base-stages.html").stat().st_size > 0
     finally:
         os.chdir(cwd)
 
@@ -252,3 +256,31 @@ def test_crane_half_way_first_crosses_less_than_all_at_once():
     assert staged.info["stages"][0]["certificate"].status == "converged"
     assert staged.certificate.residual <= staged.certificate.tol  # an equilibrium at 100 %
     assert 0 < _crossings(staged) < _crossings(at_once)
+
+
+def test_bird_base_at_100_percent_with_contact_valleys_then_mountains_is_a_valid_fold(tmp_path):
+    """With the contact term named (0.005 of the sheet, the default path's thickness by need),
+    valleys first and then mountains reach 100 % of every crease: both stages certified, no
+    crossing pair, the layers a thickness apart, one labelled frame per stage in the page.
+    (Contact-free, every order tried has 16 crossing pairs at 100 %, above; with contact, the
+    reverse order and 50 % then 100 % stop short of the last stage in 60 s, measured.)"""
+    from barhinge.solvers import auto
+
+    mesh = bh.triangulate(bh.load(BIRD))
+    t = auto.default_thickness(bh.Scene(mesh))
+    scene = bh.Scene(mesh, terms=bh.scene.TERMS + ("contact",), thickness=t,
+                     schedule=bh.Schedule(stages=[{"V": 1.0}, {"M": 1.0}],
+                                          labels=["valleys", "mountains"]))
+    result = bh.fold(scene)
+    assert result.info["schedule_complete"] and result.status == "converged"
+    assert [s["certificate"].status for s in result.info["stages"]] == ["converged", "converged"]
+    assert result.self_intersections.count == 0 and _crossings(result) == 0
+    creases = np.isin(np.asarray(mesh.assignments), ("M", "V"))
+    assert np.array_equal(result.frames.percents[-1][creases], np.ones(creases.sum()))
+    assert np.abs(np.degrees(result.fold_angles)).max() <= 180.0
+    m = bh.Model(scene)
+    assert m.contact.min_distance(m.from_pattern_units(result.positions)) > m.contact.dmin
+    assert result.frames.label(len(result.frames) - 1).endswith("mountains")
+    out = tmp_path / "bird.html"
+    bh.save(result, out)
+    assert "valleys" in out.read_text() and "mountains" in out.read_text()
