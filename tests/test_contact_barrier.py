@@ -322,3 +322,24 @@ def test_newton_with_contact_cuts_its_secant_predictor_too():
     assert r.status == "converged" and r.self_intersections.count == 0
     m = bh.Model(scene)
     assert m.contact.min_distance(m.from_pattern_units(r.positions)) > m.contact.dmin
+
+
+def test_a_fold_with_contact_is_reproducible_to_the_bit():
+    """Three Newton folds of the bird base at 100 % with contact in one process give the same
+    positions to the bit (ipctk's parallel loops, run on several threads, differed by 2e-11 and
+    made a staged fold certify in one run and stop short in another)."""
+    import warnings
+
+    from barhinge.solvers import auto
+    from studies.data import data_dir
+
+    path = data_dir() / "patterns" / "origami-simulator" / "assets" / "Bases" / "birdBase.svg"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mesh = bh.triangulate(bh.load(path))
+    scene = bh.Scene(mesh, terms=CONTACT, thickness=auto.default_thickness(bh.Scene(mesh)),
+                     percent=1.0)
+    runs = [bh.fold(scene, solver="newton") for _ in range(3)]
+    assert all(r.status == "converged" for r in runs)
+    for r in runs[1:]:
+        np.testing.assert_array_equal(r.positions, runs[0].positions)

@@ -258,19 +258,20 @@ def test_crane_half_way_first_crosses_less_than_all_at_once():
     assert 0 < _crossings(staged) < _crossings(at_once)
 
 
-def test_bird_base_at_100_percent_with_contact_valleys_then_mountains_is_a_valid_fold(tmp_path):
+def test_bird_base_at_100_percent_with_contact_mountains_then_valleys_is_a_valid_fold(tmp_path):
     """With the contact term named (0.005 of the sheet, the default path's thickness by need),
-    valleys first and then mountains reach 100 % of every crease: both stages certified, no
+    mountains first and then valleys reach 100 % of every crease: both stages certified, no
     crossing pair, the layers a thickness apart, one labelled frame per stage in the page.
-    (Contact-free, every order tried has 16 crossing pairs at 100 %, above; with contact, the
-    reverse order and 50 % then 100 % stop short of the last stage in 60 s, measured.)"""
+    (Contact-free, every order tried has 16 crossing pairs at 100 %, above; with contact,
+    measured: valleys then mountains stalls in its second stage, 50 % then 100 % and valleys
+    in two steps then mountains are valid too; docs/fold-order.md.)"""
     from barhinge.solvers import auto
 
     mesh = bh.triangulate(bh.load(BIRD))
     t = auto.default_thickness(bh.Scene(mesh))
     scene = bh.Scene(mesh, terms=bh.scene.TERMS + ("contact",), thickness=t,
-                     schedule=bh.Schedule(stages=[{"V": 1.0}, {"M": 1.0}],
-                                          labels=["valleys", "mountains"]))
+                     schedule=bh.Schedule(stages=[{"M": 1.0}, {"V": 1.0}],
+                                          labels=["mountains", "valleys"]))
     result = bh.fold(scene)
     assert result.info["schedule_complete"] and result.status == "converged"
     assert [s["certificate"].status for s in result.info["stages"]] == ["converged", "converged"]
@@ -280,7 +281,7 @@ def test_bird_base_at_100_percent_with_contact_valleys_then_mountains_is_a_valid
     assert np.abs(np.degrees(result.fold_angles)).max() <= 180.0
     m = bh.Model(scene)
     assert m.contact.min_distance(m.from_pattern_units(result.positions)) > m.contact.dmin
-    assert result.frames.label(len(result.frames) - 1).endswith("mountains")
+    assert result.frames.label(len(result.frames) - 1).endswith("valleys")
     out = tmp_path / "bird.html"
     bh.save(result, out)
     assert "valleys" in out.read_text() and "mountains" in out.read_text()

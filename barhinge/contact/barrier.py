@@ -115,11 +115,20 @@ SKIN = 0.5
 STABLE_GAP = 0.25
 
 
+#: Threads of ipctk's parallel loops.  One: its multithreaded collision sets and sums are
+#: not reproducible to the bit (the bird base at 100 % with contact, Newton, three runs in
+#: one process: positions differed by 2e-11, and a staged fold of it certified in one run
+#: and stopped short in another), and every result of the project is reproducible.
+IPCTK_THREADS = 1
+
+
 def _ipctk():
     try:
         import ipctk
     except ImportError as exc:  # pragma: no cover - a declared dependency
         raise SceneError("the 'contact' term needs the IPC Toolkit: pip install 'ipctk>=1.6'") from exc
+    if ipctk.get_num_threads() != IPCTK_THREADS:
+        ipctk.set_num_threads(IPCTK_THREADS)
     return ipctk
 
 
