@@ -439,6 +439,31 @@ def _state_contact_energy(term, x) -> float:
         term.accept(saved)
 
 
+def layer_crossings(model, x, intersections=None):
+    """Whether state ``x`` of ``model`` is a shape a sheet can take (module doc, Status).
+
+    Returns
+    -------
+    (intersections, contact_energy, why)
+        The state's `barhinge.contact.Intersections` (``intersections`` if given, else
+        `barhinge.contact.detect.of_model`; None without a mesh), the contact term's energy
+        of the state (None without the term) and the reasons it is no fold (empty when it
+        is one).
+    """
+    from .contact.detect import of_model
+
+    inter = of_model(model, x) if intersections is None else intersections
+    term = getattr(model, "contact", None)
+    e_contact = None if term is None else _state_contact_energy(term, x)
+    why = []
+    if inter is not None and inter.count:
+        why.append(f"its layers cross: {inter.describe()}, deepest {inter.max_depth:.3g} "
+                   "(pattern units)")
+    if e_contact is not None and not np.isfinite(e_contact):
+        why.append("the contact energy is not finite (a layer closer than the contact distance)")
+    return inter, e_contact, why
+
+
 def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, gradient=None,
             hessian=None, fixed=None, scale: float | None = None,
             stability: bool = True, intersections=None) -> Certificate:
@@ -539,19 +564,9 @@ def certify(model, x, *, tol: float, reason: str = "", diverged: bool = False, g
         reason = "; ".join([reason] + parts if reason else parts)
     # ---- layers through layers (module doc, Status): an equilibrium that crosses itself, or
     # whose contact energy is not finite, is no fold
-    from .contact.detect import of_model
-
-    inter = of_model(model, x) if intersections is None else intersections
+    inter, e_contact, crossing = layer_crossings(model, x, intersections)
     n_int = None if inter is None else inter.count
     term = getattr(model, "contact", None)
-    e_contact = None if term is None else _state_contact_energy(term, x)
-    crossing = []
-    if n_int:
-        crossing.append(f"its layers cross: {inter.describe()}, deepest "
-                        f"{inter.max_depth:.3g} (pattern units)")
-    if e_contact is not None and not np.isfinite(e_contact):
-        crossing.append("the contact energy is not finite (a layer closer than the contact "
-                        "distance, or carried through another since the last accepted state)")
     if crossing and status == "converged":
         status = "self-intersecting"
         reason = ("an equilibrium of the model (residual within tol) that is not a shape a sheet "

@@ -285,14 +285,10 @@ class Schedule:
             another edge count, or an angle beyond the crease's full angle or
             of the other sign.
         """
-        from .io.fold import parse_json, resolve_frame
+        from .io.fold import MAX_BYTES, load_json, resolve_frame
 
         src = os.fspath(path)
-        try:
-            with open(src, "rb") as fh:
-                data = parse_json(fh.read(), src)
-        except OSError as exc:
-            raise PatternError(f"{src}: cannot read the fold order ({exc.strerror})") from None
+        data = load_json(src, MAX_BYTES)
         frames = data.get("file_frames") if isinstance(data, dict) else None
         if not isinstance(frames, list) or not frames:
             raise PatternError(f"{where(src)}a fold order needs one frame per stage in file_frames, "

@@ -102,7 +102,7 @@ import scipy.sparse as sp
 
 from ..errors import SceneError
 from . import grid
-from .term import max_displacement
+from .term import list_is_current, max_displacement
 
 #: Barrier range dhat relative to the minimum distance dmin (the thickness).
 DHAT = 1.0
@@ -230,10 +230,8 @@ class BarrierTerm:
     # ------------------------------------------------------------ lists
     def update(self, x: np.ndarray) -> None:
         """Refind the candidates at ``x`` if some node moved more than skin / 2 (module doc)."""
-        if self.xref is not None and self.xref.shape == x.shape and \
-                max_displacement(x, self.xref) <= 0.5 * self.skin:
-            return
-        self.build(x)
+        if not list_is_current(x, self.xref, self.skin):
+            self.build(x)
 
     def build(self, x: np.ndarray) -> None:
         """Candidates at ``x``: ipctk's broad phase, boxes grown by (dmin + dhat + skin) / 2."""

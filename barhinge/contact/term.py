@@ -55,6 +55,12 @@ def max_displacement(x, xref):
     return np.sqrt(m)
 
 
+def list_is_current(x, xref, skin: float) -> bool:
+    """Whether a neighbour list built at ``xref`` still holds every pair at ``x``: no node has
+    moved more than ``skin / 2`` since (Verlet's skin criterion, module doc); False without one."""
+    return xref is not None and xref.shape == x.shape and max_displacement(x, xref) <= 0.5 * skin
+
+
 class ContactTerm:
     """Penalty contact between the nodes and the triangles of one sheet.
 
@@ -107,10 +113,8 @@ class ContactTerm:
     # ------------------------------------------------------------ list
     def update(self, x: np.ndarray) -> None:
         """Rebuild the candidate list at ``x`` if some node moved more than skin / 2 (module doc)."""
-        if self.xref is not None and self.xref.shape == x.shape and \
-                max_displacement(x, self.xref) <= 0.5 * self.skin:
-            return
-        self.build(x)
+        if not list_is_current(x, self.xref, self.skin):
+            self.build(x)
 
     def build(self, x: np.ndarray) -> None:
         """Candidate pairs at ``x``: node closer than delta + skin to the triangle, edges closer

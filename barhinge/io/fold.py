@@ -67,7 +67,9 @@ def _reject_constant(name):
     raise ValueError(f"{name} is not a number in JSON")
 
 
-def _load_json(path, max_bytes):
+def load_json(path, max_bytes):
+    """The JSON of the file ``path``, at most ``max_bytes`` long; `PatternError` naming the file
+    when it is larger, unreadable or not valid JSON."""
     src = str(path)
     try:
         size = os.path.getsize(path)
@@ -237,7 +239,7 @@ def read_fold(path, frame: int = 0, max_bytes: int = MAX_BYTES, **unused) -> Cre
     if unused:
         raise TypeError(f"read_fold() got unexpected keyword(s) {sorted(unused)}")
     src = str(path)
-    return fold_to_pattern(_load_json(path, max_bytes), frame=frame, source=src)
+    return fold_to_pattern(load_json(path, max_bytes), frame=frame, source=src)
 
 
 def fold_to_pattern(data, frame: int = 0, source: str = "<fold>") -> CreasePattern:

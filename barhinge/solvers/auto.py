@@ -325,6 +325,18 @@ def _attempts(tol: float, max_steps: int, start: float = 1.0):
     ]
 
 
+def _plan(model, tol: float, max_steps: int, attempts=None):
+    """The attempts `solve` runs on ``model``: all of `_attempts`, or the names in ``attempts``
+    in their order (a non-empty subset, else `SceneError`)."""
+    plan = _attempts(tol, max_steps, first_step(model))
+    if attempts is None:
+        return plan
+    names = [p[0] for p in plan]
+    if not attempts or any(a not in names for a in attempts):
+        raise SceneError(f"auto: attempts must be a non-empty subset of {names}, got {attempts!r}")
+    return [next(p for p in plan if p[0] == a) for a in attempts]
+
+
 #: Default contact distance, relative to the sheet's size (the largest side of the flat
 #: sheet's bounding box), of the contact added by need (`default_thickness`): a sheet of paper
 #: 0.1 mm thick folded from a 20 cm square.
@@ -358,19 +370,11 @@ def contact_scene(scene, thickness: float | None = None):
 
 
 def crossing(model, x) -> str:
-    """Why the equilibrium ``x`` is no fold (its layers cross, or its contact energy is not
-    finite, as `barhinge.certificate.certify` judges it), or ``""`` when it is one."""
-    from ..certificate import _state_contact_energy
-    from ..contact.detect import of_model
+    """Why the equilibrium ``x`` is no fold, as `barhinge.certificate.certify` judges it (its
+    layers cross, or its contact energy is not finite), or ``""`` when it is one."""
+    from ..certificate import layer_crossings
 
-    why = []
-    inter = of_model(model, x)
-    if inter is not None and inter.count:
-        why.append(inter.describe())
-    term = getattr(model, "contact", None)
-    if term is not None and not np.isfinite(_state_contact_energy(term, x)):
-        why.append("a non-finite contact energy")
-    return " and ".join(why)
+    return "; ".join(layer_crossings(model, x)[2])
 
 
 class _Stopped(BarhingeError):
@@ -532,13 +536,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             f"auto: folds a Scene or Model, not a {type(scene_or_model).__name__}; a MerlinModel "
             "(loads, no fold percent) follows its path with solver='arclength'")
     model = scene_or_model if isinstance(scene_or_model, Model) else Model(scene_or_model)
-    plan = _attempts(tol, max_steps, first_step(model))
-    names = [p[0] for p in plan]
-    if attempts is not None:
-        unknown = [a for a in attempts if a not in names]
-        if unknown or not attempts:
-            raise SceneError(f"auto: attempts must be a non-empty subset of {names}, got {attempts!r}")
-        plan = [next(p for p in plan if p[0] == a) for a in attempts]
+    plan = _plan(model, tol, max_steps, attempts)
     t0 = time.perf_counter()
     deadline = t0 + time_limit if time_limit is not None else np.inf
     target = float(model.percent)
@@ -564,9 +562,7 @@ def solve(scene_or_model, *, tol: float = 1e-8, max_steps: int = 100_000,
             cmodel = None
         if cmodel is not None:
             cmodel.set_percent(target)
-            cplan = _attempts(tol, max_steps, first_step(cmodel))
-            if attempts is not None:
-                cplan = [next(p for p in cplan if p[0] == a) for a in attempts]
+            cplan = _plan(cmodel, tol, max_steps, attempts)
             cdone, _, csteps, creason, _ = _run_plan(cmodel, cplan, tol, time_limit, deadline,
                                                      callback, record, "+contact")
             total_steps += csteps
