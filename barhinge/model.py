@@ -220,12 +220,10 @@ class Model:
         if not np.isfinite(p):
             raise SceneError(f"Model.set_percent: percent must be finite, got {p}")
         self.percent = float(p)
-        if self.hinge_drive is None:
-            self.hinge_target[:] = np.where(self.hinge_is_fold, p * self.hinge_full, self.hinge_full)
-            return
-        start, end = self.hinge_drive
-        self.hinge_target[:] = np.where(self.hinge_is_fold, (start + p * (end - start)) * self.hinge_full,
-                                        self.hinge_full)
+        if self.hinge_drive is not None:
+            start, end = self.hinge_drive
+            p = start + p * (end - start)
+        self.hinge_target[:] = np.where(self.hinge_is_fold, p * self.hinge_full, self.hinge_full)
 
     def set_targets(self, percent, start=None) -> None:
         """Drive each fold hinge to its own percent of its full angle (a stage of a fold order).

@@ -435,14 +435,14 @@ _LATER = {"auto": ("tol", "max_steps", "time_limit", "callback"),
 _FIRST_ONLY = ("attempts", "contact")
 
 
-def _crossed(model, x) -> int:
-    """Intersecting triangle pairs of ``x`` where the model has the contact term, else 0."""
+def _crossed(model, x) -> str:
+    """Why ``x`` is no fold where the model has the contact term (`barhinge.solvers.auto.crossing`,
+    the certificate's judgment), else ``""``: a contact-free stage is judged by its certificate."""
     if model.contact is None:
-        return 0
-    from .contact.detect import of_model
+        return ""
+    from .solvers.auto import crossing
 
-    inter = of_model(model, x)
-    return 0 if inter is None else inter.count
+    return crossing(model, x)
 
 
 def _continue(model, x, *, tol, callback, deadline, first_step=1.0, min_step=1e-4, max_iter=40,
@@ -544,7 +544,7 @@ def _later_stage(model, x_prev, solver, opts):
             entry.update(outcome="converged", residual=rel, time_s=time.perf_counter() - t0)
             attempts.append(entry)
             return x, rel, its, attempts, ""
-        reason = (f"{name} converged to a state with {inter} intersecting triangle pairs" if inter
+        reason = (f"{name} converged to a state that is no fold: {inter}" if inter
                   else f"{name} stopped at relative residual {rel:.3g} > {tol:.3g}")
         entry.update(outcome=f"not converged: {reason}", residual=rel, time_s=time.perf_counter() - t0)
         attempts.append(entry)
