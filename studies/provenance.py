@@ -135,10 +135,32 @@ def loaded_files(root: Path = REPO_ROOT) -> list[str]:
     return sorted(out)
 
 
+def note_loaded(paths: Iterable[str], root: Path = REPO_ROOT) -> None:
+    """Count files another process loaded as loaded by this one.
+
+    A study that computes in interpreters of its own (the scaling study, for
+    each point's peak memory) gets their :func:`loaded_files` back and notes
+    them here, so that its record holds the code those interpreters ran.
+
+    Parameters
+    ----------
+    paths : iterable of str
+        Paths relative to ``root``, as :func:`loaded_files` gives them.
+    root : Path
+        The repository root they are relative to.
+    """
+    if _paused:
+        return
+    for rel in paths:
+        _opened.add(os.path.abspath(Path(root) / rel))
+
+
 def _repository_path(root: Path, text: str) -> str | None:
-    """``text`` relative to ``root`` (POSIX), or None outside it, in the environment or in ``__pycache__``."""
+    """``text`` relative to ``root`` (POSIX), or None outside it, in the environment, in
+    ``__pycache__``, or not a file (an editable install's path-hook entry, a module
+    ``__file__`` such as ``__editable__.barhinge-0.1.0.finder.__path_hook__``, names no file)."""
     path = Path(os.path.realpath(text))
-    if not path.is_relative_to(root) or "__pycache__" in path.parts:
+    if not path.is_relative_to(root) or "__pycache__" in path.parts or not path.is_file():
         return None
     for env in (sys.prefix, sys.exec_prefix):  # a virtual environment inside the checkout
         if path.is_relative_to(Path(env).resolve()):

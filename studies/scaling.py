@@ -54,6 +54,7 @@ from pathlib import Path
 
 import numpy as np
 
+from studies import provenance
 from studies.report import Claim, fmt, loglog_slope, new_figure, save_figure, write_report_md
 from barhinge.examples import PATTERNS
 from studies.data import data_dir
@@ -239,14 +240,25 @@ def peak_rss_mb() -> float:
 
 
 def _in_child(spec: dict) -> dict:
-    code = ("import json, sys; from studies.scaling import child; "
-            "print('RESULT' + json.dumps(child(json.loads(sys.argv[1]))))")
+    """Run ``child(spec)`` in a fresh interpreter (its own peak memory) and return its result.
+
+    The child records the repository files it loads (`studies.provenance.loaded_files`) and
+    sends them back; this process notes them (`studies.provenance.note_loaded`), so that they
+    reach this point's loaded record: an edit to the code the child ran stales the report as
+    it would if the point had run here.
+    """
+    root = Path(__file__).resolve().parents[1]
+    code = ("import json, sys; from studies import provenance; provenance.track_loads(); "
+            "from studies.scaling import child; out = child(json.loads(sys.argv[1])); "
+            "print('RESULT' + json.dumps({'out': out, 'loaded': provenance.loaded_files()}))")
     proc = subprocess.run([sys.executable, "-c", code, json.dumps(spec)], capture_output=True, text=True,
-                          cwd=Path(__file__).resolve().parents[1])
+                          cwd=root)
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("RESULT")]
     if proc.returncode != 0 or not lines:
         raise RuntimeError(f"scaling child {spec} failed (exit {proc.returncode}): {proc.stderr[-2000:]}")
-    return json.loads(lines[-1][len("RESULT"):])
+    sent = json.loads(lines[-1][len("RESULT"):])
+    provenance.note_loaded(sent["loaded"], root)
+    return sent["out"]
 
 
 # ------------------------------------------------------------ point functions

@@ -211,3 +211,21 @@ def test_worker_points_and_cached_points_contribute_their_loaded_files(repo):
     assert cached["provenance"]["cache"]["hits"] == N_POINTS and cached["provenance"]["cache"]["computed"] == 0
     assert cached["result"]["helper_in_main"] is False
     assert cached["provenance"]["loaded"] == record
+
+
+def test_loaded_files_names_only_files_and_takes_what_another_process_noted(tmp_path, monkeypatch):
+    """A module ``__file__`` that names no file is left out (an editable install's path-hook
+    entry, as a fresh clone's install has it), and `note_loaded` adds another process's list."""
+    import types
+
+    from studies import provenance
+
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "real.py").write_text("x = 1\n")
+    monkeypatch.chdir(tmp_path)  # a relative __file__ resolves against the working directory
+    hook = types.ModuleType("__editable___fake_finder")
+    hook.__file__ = "__editable__.fake-0.1.0.finder.__path_hook__"
+    monkeypatch.setitem(sys.modules, hook.__name__, hook)
+    assert hook.__file__ not in provenance.loaded_files(tmp_path)
+    provenance.note_loaded(["pkg/real.py"], tmp_path)
+    assert "pkg/real.py" in provenance.loaded_files(tmp_path)

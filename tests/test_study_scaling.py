@@ -8,7 +8,7 @@ import numpy as np
 
 from studies import scaling
 from studies.registry import load_study
-from studies.runner import run_study
+from studies.runner import run_study_isolated
 
 
 def test_exponent_fit_recovers_a_power_law():
@@ -18,8 +18,11 @@ def test_exponent_fit_recovers_a_power_law():
 
 
 def test_quick_run(tmp_path):
-    run_study(load_study("studies.scaling"), quick=True, out_dir=tmp_path, progress=False)
+    # in a process of its own, as the command line runs it: its record is then its own
+    run_study_isolated(load_study("studies.scaling"), quick=True, out_dir=tmp_path, progress=False)
     doc = json.loads((tmp_path / "scaling" / "result.json").read_text())
+    # the points compute in child interpreters; the code they ran reaches the record
+    assert {"barhinge/solvers/explicit.py", "barhinge/model/bar_hinge.py"} <= set(doc["provenance"]["loaded"])
     claims = {c["name"]: c for c in doc["claims"]}
     assert claims["all_runs_end_cleanly"]["verdict"] == "pass"
     assert claims["all_runs_end_cleanly"]["outcomes"]["converged"] == len(doc["result"]["converge"])
