@@ -43,6 +43,8 @@ def scenes():
         "miura_phys": lambda: bh.Scene(miura, stiffness=phys, percent=0.4),
         "miura_laws": lambda: bh.Scene(miura, percent=0.4, laws={
             "fold_hinges": ("enhanced_linear", {"theta1": 0.6, "theta2": 5.7}), "bars": "ogden"}),
+        "miura_laws_other": lambda: bh.Scene(miura, percent=0.6, laws={
+            "fold_hinges": "super_linear", "facet_hinges": "enhanced_linear_afem", "bars": "stvenant"}),
         "bird_contact": lambda: bh.Scene(bird, terms=("bars", "fold_hinges", "facet_hinges", "contact"),
                                          thickness=0.5, percent=0.3),
     }
@@ -54,6 +56,32 @@ def states(model, rng):
     size = float(np.ptp(x0, axis=0).max())
     yield "rest", x0.copy()
     yield "noise", x0 + 1e-3 * size * rng.standard_normal(x0.shape)
+
+
+def _record_merlin(rec, name, model):
+    """Energy (where the model has one), gradient, Hessian and angles of a MERLIN model, at a
+    perturbed state (Kresling: seed 7, as first recorded) and, for the reference models, also
+    at a large perturbation that folds some hinges far from rest (the laws' stiffening branches)."""
+    x0 = np.asarray(model.x0, float)
+    size = float(np.ptp(x0, axis=0).max())
+    rng = np.random.default_rng(7)
+    perturbations = {"": 1e-3 * rng.standard_normal(x0.shape)}
+    if name != "merlin_kresling":
+        perturbations["/large"] = 0.15 * size * rng.standard_normal(x0.shape)
+    for suffix, dx in perturbations.items():
+        key = name + suffix
+        x = x0 + dx
+        if model.hinge_length_mode == "rest":
+            for t, e in model.energy_terms(x).items():
+                rec[f"{key}/energy/{t}"] = np.float64(e)
+        rec[f"{key}/gradient"] = model.gradient(x)
+        h = model.hessian(x).tocsr()
+        h.sort_indices()
+        rec[f"{key}/hessian/data"] = h.data
+        rec[f"{key}/hessian/indices"] = h.indices.astype(np.int64)
+        rec[f"{key}/hessian/indptr"] = h.indptr.astype(np.int64)
+        rec[f"{key}/dihedral_angles"] = model.dihedral_angles(x)
+        rec[f"{key}/bar_strain"] = model.bar_strain(x)
 
 
 def record():
@@ -74,17 +102,11 @@ def record():
             rec[f"{key}/hessian/indices"] = h.indices.astype(np.int64)
             rec[f"{key}/hessian/indptr"] = h.indptr.astype(np.int64)
             rec[f"{key}/fold_angles"] = model.fold_angles(x)
-    kres = bh.MerlinModel.kresling()
-    rng2 = np.random.default_rng(7)
-    x = np.asarray(kres.x0, float) + 1e-3 * rng2.standard_normal(np.shape(kres.x0))
-    for t, e in kres.energy_terms(x).items():
-        rec[f"merlin_kresling/energy/{t}"] = np.float64(e)
-    rec["merlin_kresling/gradient"] = kres.gradient(x)
-    h = kres.hessian(x).tocsr()
-    h.sort_indices()
-    rec["merlin_kresling/hessian/data"] = h.data
-    rec["merlin_kresling/hessian/indices"] = h.indices.astype(np.int64)
-    rec["merlin_kresling/hessian/indptr"] = h.indptr.astype(np.int64)
+    merlin = {"merlin_kresling": bh.MerlinModel.kresling}
+    for ref in sorted((ROOT / "data" / "implicit-reference").glob("*.json")):
+        merlin[f"merlin_{ref.stem}"] = lambda ref=ref: bh.MerlinModel.from_reference_json(ref)
+    for name, make in merlin.items():
+        _record_merlin(rec, name, make())
     runs = {
         "newton": dict(solver="newton"),
         "relax": dict(solver="relax", tol=1e-6, max_steps=20000),
