@@ -15,7 +15,8 @@ import pytest
 
 from barhinge.errors import SceneError
 from barhinge.merlin import MerlinModel, kresling
-from barhinge.merlin.kernels import dihedral_angle, dihedral_derivatives
+from barhinge.merlin.dihedral import dihedral_angle
+from barhinge.terms import dihedral
 from studies.data import data_dir
 
 REF = data_dir() / "implicit-reference"
@@ -41,9 +42,18 @@ def _theta(X):
 
 
 def _derivatives(X, g, H, want_hess):
-    """`dihedral_derivatives` of the hinge (j, k, i, l) = rows 0..3 of X (4, 3)."""
-    return dihedral_derivatives(np.ascontiguousarray(X), 0, 1, 2, 3, np.empty((4, 3)),
-                                np.empty((12, 12)), g, H, want_hess)
+    """Gradient and Hessian of MERLIN's dihedral of the hinge (j, k, i, l) = rows 0..3 of X
+    (4, 3), as the MERLIN model evaluates them: minus those of the shared element's fold angle
+    on (u, v, wl, wr) = (j, k, i, l) (``theta = pi - rho``); returns ``theta``."""
+    g4, h12 = np.empty((4, 3)), np.empty((12, 12))
+    X = np.ascontiguousarray(X)
+    if want_hess:
+        dihedral.fold_angle_hessian(X, 0, 1, 2, 3, g4, h12)
+        H[:] = -h12
+    else:
+        dihedral.fold_angle_gradient(X, 0, 1, 2, 3, g4)
+    g[:] = -g4.ravel()
+    return _theta(X)
 
 
 def test_dihedral_angle_matches_conventions_and_derivatives_match_fd():
@@ -76,6 +86,20 @@ def test_degenerate_hinge_is_refused():
     X = np.array([[0.0, 0, 0], [1.0, 0, 0], [2.0, 0, 0], [0.5, -1.0, 0]])
     with pytest.raises(ZeroDivisionError, match="collinear"):
         _theta(X)
+
+
+def test_a_hinge_that_collapses_during_a_solve_is_named():
+    """A wing moved onto its hinge's axis: energy, force and stiffness refuse that state with
+    a SceneError naming the hinge (the term adds nothing there: no silent zero)."""
+    nodes = np.array([[0.0, 0, 0], [1.0, 0, 0], [0.5, 1.0, 0], [0.5, -1.0, 0]])
+    m = MerlinModel(nodes, [[0, 1], [0, 2], [1, 2], [0, 3], [1, 3]], 1.0, 1.0, [[0, 1, 2, 3]], 1.0,
+                    hinge_law="linear", bar_law="linear")
+    x = nodes.copy()
+    x[3] = [0.25, 0.0, 0.0]  # wing l on the axis j-k
+    for evaluate in (m.energy, m.gradient, m.hessian):
+        with pytest.raises(SceneError, match=r"hinge 0 \[0, 1, 2, 3\]: a wing is collinear"):
+            evaluate(x)
+    assert np.isfinite(m.energy(nodes))
 
 
 def test_flat_hinge_is_pi_and_fold_sign():

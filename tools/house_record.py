@@ -58,6 +58,20 @@ def states(model, rng):
     yield "noise", x0 + 1e-3 * size * rng.standard_normal(x0.shape)
 
 
+def _record_state(rec, key, model, x, energy=True):
+    """Energy per term (unless ``energy`` is False: a model without one), gradient and Hessian
+    (CSR arrays, sorted indices) of ``model`` at ``x``, under ``key/``."""
+    if energy:
+        for t, e in model.energy_terms(x).items():
+            rec[f"{key}/energy/{t}"] = np.float64(e)
+    rec[f"{key}/gradient"] = model.gradient(x)
+    h = model.hessian(x).tocsr()
+    h.sort_indices()
+    rec[f"{key}/hessian/data"] = h.data
+    rec[f"{key}/hessian/indices"] = h.indices.astype(np.int64)
+    rec[f"{key}/hessian/indptr"] = h.indptr.astype(np.int64)
+
+
 def _record_merlin(rec, name, model):
     """Energy (where the model has one), gradient, Hessian and angles of a MERLIN model, at a
     perturbed state (Kresling: seed 7, as first recorded) and, for the reference models, also
@@ -71,15 +85,7 @@ def _record_merlin(rec, name, model):
     for suffix, dx in perturbations.items():
         key = name + suffix
         x = x0 + dx
-        if model.hinge_length_mode == "rest":
-            for t, e in model.energy_terms(x).items():
-                rec[f"{key}/energy/{t}"] = np.float64(e)
-        rec[f"{key}/gradient"] = model.gradient(x)
-        h = model.hessian(x).tocsr()
-        h.sort_indices()
-        rec[f"{key}/hessian/data"] = h.data
-        rec[f"{key}/hessian/indices"] = h.indices.astype(np.int64)
-        rec[f"{key}/hessian/indptr"] = h.indptr.astype(np.int64)
+        _record_state(rec, key, model, x, energy=model.hinge_length_mode == "rest")
         rec[f"{key}/dihedral_angles"] = model.dihedral_angles(x)
         rec[f"{key}/bar_strain"] = model.bar_strain(x)
 
@@ -92,15 +98,7 @@ def record():
         model = bh.Model(scene)
         for sname, x in states(model, rng):
             key = f"{name}/{sname}"
-            terms = model.energy_terms(x)
-            for t, e in terms.items():
-                rec[f"{key}/energy/{t}"] = np.float64(e)
-            rec[f"{key}/gradient"] = model.gradient(x)
-            h = model.hessian(x).tocsr()
-            h.sort_indices()
-            rec[f"{key}/hessian/data"] = h.data
-            rec[f"{key}/hessian/indices"] = h.indices.astype(np.int64)
-            rec[f"{key}/hessian/indptr"] = h.indptr.astype(np.int64)
+            _record_state(rec, key, model, x)
             rec[f"{key}/fold_angles"] = model.fold_angles(x)
     merlin = {"merlin_kresling": bh.MerlinModel.kresling}
     for ref in sorted((ROOT / "data" / "implicit-reference").glob("*.json")):

@@ -32,12 +32,21 @@ from ..errors import SceneError, where
 from ..result.frames import vertex_mean
 from ..stiffness import laws
 from .builders import kresling, n5b8_arguments, panel_elements
+from ..terms import bars as _bars
+from ..terms import hinges as _hinges
 from ..terms.assembly import StencilPattern
-from .kernels import _assemble, _bar_lengths, dihedral_angle
+from .dihedral import dihedral_angle
 from .reference import reference_arguments
 
 # ----------------------------------------------------------------------------
 # the model
+
+
+def _bar_lengths(x, bars):
+    """Length of every bar (nb,), as the bar term measures it (`barhinge.terms.bars.lengths`)."""
+    out = np.empty(len(bars))
+    _bars.lengths(x, bars, out)
+    return out
 
 
 def _per_item(value, n, name, dtype=float):
@@ -225,20 +234,36 @@ class MerlinModel:
         self.masses = np.ones(n)  # unit nodal masses, for explicit dynamics only
         self._pattern = StencilPattern(n, (bars, hinges))
         self._hvals = np.zeros(len(self._pattern.slot))
-        self._theta = np.zeros(nh)
 
     # -- evaluation -------------------------------------------------------
 
     def _run(self, x, want_grad, want_hess, grad=None):
+        """Bars and hinges on the shared terms (`barhinge.terms.bars.law_terms`,
+        `barhinge.terms.hinges.law_terms`), values into ``self._hvals``.
+
+        The hinge ``(j, k, i, l)`` is the shared element's ``(u, v, wl, wr)``, whose law
+        angle ``pi - rho`` is MERLIN's dihedral (`barhinge.merlin.dihedral`); a zero
+        branch reference keeps it in ``[0, 2 pi)``.  Returns ``(bar, hinge) energy`` and
+        the gradient.
+        """
         x = np.ascontiguousarray(x, dtype=float).reshape(self.n_nodes, 3)
         if grad is None:
             grad = np.zeros((self.n_nodes, 3))
-        eterms = np.zeros(2)
-        _assemble(x, self.bars, self.bar_rest_length, self.bar_area, self.bar_modulus, self.bar_law,
-                  self.bar_p1, self.bar_p2, self.hinges, self.hinge_rest_angle, self.hinge_k,
-                  self.hinge_length, self.hinge_law, self.hinge_p1, self.hinge_p2,
-                  self.hinge_length_mode == "current", want_grad, want_hess, grad, self._hvals, eterms, self._theta)
-        return eterms, grad
+        nb, nh = len(self.bars), len(self.hinges)
+        o = self._pattern.offsets
+        eb = _bars.law_terms(x, self.bars, self.bar_rest_length, self.bar_area, self.bar_modulus,
+                             self.bar_law, self.bar_p1, self.bar_p2, want_grad, want_hess, np.empty(nb), grad,
+                             self._hvals[o[0]:o[1]])
+        theta = np.empty(nh)
+        eh = _hinges.law_terms(x, self.hinges, np.zeros(nh), self.hinge_rest_angle, self.hinge_k,
+                               self.hinge_length, self.hinge_law, self.hinge_p1, self.hinge_p2,
+                               self.hinge_length_mode == "current", want_grad, want_hess, np.empty(nh), theta,
+                               grad, self._hvals[o[1]:o[2]])
+        if np.isnan(theta).any():
+            h = int(np.flatnonzero(np.isnan(theta))[0])
+            raise SceneError(f"{where(self.source)}hinge {h} {self.hinges[h].tolist()}: a wing is collinear "
+                             "with its axis (a face of zero area) at this state; it has no dihedral")
+        return np.array([eb, eh]), grad
 
     def internal_energy_terms(self, x):
         """Stored energy per term, ``{"bars": U_b, "hinges": U_h}``."""

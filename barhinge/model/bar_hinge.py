@@ -409,13 +409,13 @@ class Model:
         if "bars" in self.terms:
             eb = np.zeros(len(self.bars))
             if self._bar_laws:
-                out["bars"] = self._law_bars(x, eb, None, None)
+                out["bars"] = self._law_bars(x, eb)
             else:
                 out["bars"] = _bars.energy(x, self.bars, self.bar_k, self.bar_rest, eb)
         if len(self.hinges) or "fold_hinges" in self.terms or "facet_hinges" in self.terms:
             eh = np.zeros(len(self.hinges))
             if self._hinge_laws:
-                self._law_hinges(x, eh, None, None)
+                self._law_hinges(x, eh)
             else:
                 _hinges.energy(x, self.hinges, self.hinge_k, self.hinge_target, self.hinge_state, eh)
             if "fold_hinges" in self.terms:
@@ -446,12 +446,12 @@ class Model:
         else:
             out[:] = 0.0
         if self._bar_laws:
-            self._law_bars(x, np.empty(len(self.bars)), out, None)
+            self._law_bars(x, np.empty(len(self.bars)), grad=out)
         else:
             _bars.gradient(x, self.bars, self.bar_k, self.bar_rest, out)
         scratch = np.empty(len(self.hinges))
         if self._hinge_laws:
-            self._law_hinges(x, scratch, out, None)
+            self._law_hinges(x, scratch, grad=out)
         else:
             _hinges.gradient(x, self.hinges, self.hinge_k, self.hinge_target, self.hinge_state, scratch, out)
         _faces.gradient(x, self.faces, self.face_k, self.face_rest, out)
@@ -498,13 +498,11 @@ class Model:
         o1, o2, o3, o4 = pat.offsets[1], pat.offsets[2], pat.offsets[3], pat.offsets[4]
         vals = np.empty(pat.slot.shape[0])
         if self._bar_laws:
-            scratch = np.empty(o1, dtype=np.int64)
-            self._law_bars(x, np.empty(nb), None, (scratch, scratch, vals[:o1]))
+            self._law_bars(x, np.empty(nb), vals=vals[:o1])
         else:
             _bars.hessian_values(x, self.bars, self.bar_k, self.bar_rest, vals[:o1])
         if self._hinge_laws:
-            scratch = np.empty(o2 - o1, dtype=np.int64)
-            self._law_hinges(x, np.empty(nh), None, (scratch, scratch, vals[o1:o2]))
+            self._law_hinges(x, np.empty(nh), vals=vals[o1:o2])
         else:
             _hinges.hessian_values(x, self.hinges, self.hinge_k, self.hinge_target, self.hinge_state,
                                    vals[o1:o2])
@@ -553,22 +551,26 @@ class Model:
             return 1.0
         return self.contact.max_step(x, x_next)
 
-    def _law_bars(self, x, eout, grad, coo):
-        """`barhinge.stiffness.laws.model_bars` on this model's bars; returns their energy."""
-        g = np.zeros((1, 3)) if grad is None else grad
-        r, c, v = coo if coo is not None else (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
-        return _laws.model_bars(x, self.bars, self.bar_k, self.bar_rest, self.bar_law,
-                                self.bar_law_p[:, 0].copy(), self.bar_law_p[:, 1].copy(),
-                                grad is not None, coo is not None, eout, g, r, c, v)
+    def _law_bars(self, x, eout, grad=None, vals=None):
+        """`barhinge.terms.bars.law_terms` on this model's bars (``A = 1``, ``E = k L``);
+        adds into ``grad`` and writes ``vals`` where given; returns their energy."""
+        nb = len(self.bars)
+        return _bars.law_terms(x, self.bars, self.bar_rest, np.ones(nb), self.bar_k * self.bar_rest,
+                               self.bar_law, self.bar_law_p[:, 0].copy(), self.bar_law_p[:, 1].copy(),
+                               grad is not None, vals is not None, eout,
+                               np.zeros((1, 3)) if grad is None else grad,
+                               np.zeros(0) if vals is None else vals)
 
-    def _law_hinges(self, x, eout, grad, coo):
-        """`barhinge.stiffness.laws.model_hinges` on this model's hinges; returns their energy."""
-        g = np.zeros((1, 3)) if grad is None else grad
-        r, c, v = coo if coo is not None else (np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
-        return _laws.model_hinges(x, self.hinges, self.hinge_k, self.hinge_target, self.hinge_state,
-                                  self.hinge_law, self.hinge_law_p[:, 0].copy(),
-                                  self.hinge_law_p[:, 1].copy(), grad is not None, coo is not None,
-                                  eout, g, r, c, v)
+    def _law_hinges(self, x, eout, grad=None, vals=None):
+        """`barhinge.terms.hinges.law_terms` on this model's hinges (total stiffness, length 1,
+        rest dihedral ``pi - target``); adds into ``grad`` and writes ``vals`` where given;
+        returns their energy."""
+        nh = len(self.hinges)
+        return _hinges.law_terms(x, self.hinges, self.hinge_state, np.pi - self.hinge_target, self.hinge_k,
+                                 np.ones(nh), self.hinge_law, self.hinge_law_p[:, 0].copy(),
+                                 self.hinge_law_p[:, 1].copy(), False, grad is not None, vals is not None,
+                                 eout, np.empty(nh), np.zeros((1, 3)) if grad is None else grad,
+                                 np.zeros(0) if vals is None else vals)
 
     # -------------------------------------------------------------- derived
     def bar_strain(self, x: np.ndarray) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Mixed derivatives of the bar-and-hinge energy with respect to its element parameters.
 
-Kernels on plain arrays.  The gradient of the total potential (`barhinge.Model.gradient`,
+Plain arrays in and out.  The gradient of the total potential (`barhinge.Model.gradient`,
 model units) is
 
     g(x; e) = sum_b k_b (l_b - L_b) dl_b/dx + sum_h k_h (theta_h - T_h) dtheta_h/dx
@@ -22,80 +22,25 @@ The adjoint method (`barhinge.sensitivities.adjoint`) needs these only contracte
 adjoint vector ``lam`` (n, 3): :func:`contract` returns ``lam . dg/de`` for every element
 parameter at once, an O(elements) pass, never the (3n x n_e) matrix.  :func:`energy_partials`
 returns ``dPi/de`` at fixed x (what the energy and compliance quantities need).
-The fold-angle gradient is that of `barhinge.terms.dihedral.add_gradient` (Ghassaei's
-closed form) and the corner-angle gradient that of `barhinge.terms.faces.add_gradient`,
-both evaluated into a local (4, 3) / (3, 3) block, so the geometry has one implementation.
+The directional derivatives of every element's measure (bar length, fold angle, corner
+angles) along ``lam`` are the terms' own (`barhinge.terms.bars.directional`,
+`barhinge.terms.hinges.directional`, `barhinge.terms.faces.directional`), so the geometry
+has one implementation.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
-from ..terms import dihedral as _dihedral
+from ..terms import bars as _bars
 from ..terms import faces as _faces
-from ..terms.bars import lengths as _bar_lengths
-from ..terms.bars import vector
-
-
-@njit(cache=True)
-def bar_directional(x, bars, lam, out):
-    """``dl_b/dx . lam`` of every bar: ``u_b . (lam_j - lam_i)``; writes ``out`` (nb,)."""
-    for b in range(bars.shape[0]):
-        i, j = bars[b, 0], bars[b, 1]
-        d0, d1, d2, ln = vector(x, i, j)
-        out[b] = (d0 * (lam[j, 0] - lam[i, 0]) + d1 * (lam[j, 1] - lam[i, 1])
-                  + d2 * (lam[j, 2] - lam[i, 2])) / ln
-
-
-@njit(cache=True)
-def hinge_directional(x, hinges, lam, out):
-    """``dtheta_h/dx . lam`` of every hinge; writes ``out`` (nh,); 0 for a degenerate hinge
-    (a wing collinear with its axis, which the gradient kernel skips too)."""
-    loc = np.zeros((4, 3))
-    for h in range(hinges.shape[0]):
-        u, v, wl, wr = hinges[h, 0], hinges[h, 1], hinges[h, 2], hinges[h, 3]
-        fr = _dihedral.frame(x, u, v, wl, wr)
-        out[h] = 0.0
-        if not fr[0]:
-            continue
-        loc[:, :] = 0.0
-        # the hinge's gradient on local nodes 0..3 (u, v, wl, wr) with unit moment
-        _dihedral.add_gradient(loc, 0, 1, 2, 3, 1.0, fr)
-        s = 0.0
-        for c in range(3):
-            s += loc[0, c] * lam[u, c] + loc[1, c] * lam[v, c] + loc[2, c] * lam[wl, c] \
-                + loc[3, c] * lam[wr, c]
-        out[h] = s
-
-
-@njit(cache=True)
-def face_directional(x, faces, lam, angles, out):
-    """``dalpha_tc/dx . lam`` of every corner; writes ``out`` (nf, 3) and the corner angles to
-    ``angles`` (nf, 3); 0 for a collapsed face."""
-    loc = np.zeros((3, 3))
-    for t in range(faces.shape[0]):
-        a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
-        fr = _faces.frame(x, a, b, c)
-        angles[t, 0], angles[t, 1], angles[t, 2] = fr[1], fr[2], fr[3]
-        for corner in range(3):
-            out[t, corner] = 0.0
-            if not fr[0]:
-                continue
-            loc[:, :] = 0.0
-            # the face's gradient on local nodes 0..2 with a unit spring force at one corner
-            _faces.add_gradient(loc, 0, 1, 2, 1.0 if corner == 0 else 0.0,
-                                1.0 if corner == 1 else 0.0, 1.0 if corner == 2 else 0.0, fr)
-            s = 0.0
-            for k in range(3):
-                s += loc[0, k] * lam[a, k] + loc[1, k] * lam[b, k] + loc[2, k] * lam[c, k]
-            out[t, corner] = s
+from ..terms import hinges as _hinges
 
 
 def _state(model, x):
     """Bar lengths (nb,) and hinge angles (nh, tracked on the model's branches) at ``x``."""
     lengths = np.zeros(len(model.bars))
-    _bar_lengths(x, model.bars, lengths)
+    _bars.lengths(x, model.bars, lengths)
     return lengths, model.fold_angles(x)
 
 
@@ -124,12 +69,12 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
     lam = np.ascontiguousarray(lam, dtype=np.float64)
     lengths, theta = _state(model, x)
     db = np.zeros(len(model.bars))
-    bar_directional(x, model.bars, lam, db)
+    _bars.directional(x, model.bars, lam, db)
     dh = np.zeros(len(model.hinges))
-    hinge_directional(x, model.hinges, lam, dh)
+    _hinges.directional(x, model.hinges, lam, dh)
     df = np.zeros((len(model.faces), 3))
     alpha = np.zeros((len(model.faces), 3))
-    face_directional(x, model.faces, lam, alpha, df)
+    _faces.directional(x, model.faces, lam, alpha, df)
     out = {
         "bar_k": (lengths - model.bar_rest) * db,
         "bar_rest": -model.bar_k * db,

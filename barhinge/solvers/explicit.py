@@ -43,7 +43,6 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ..stiffness import laws as _laws
 from .. import options
 from ..errors import OptionError, SceneError, SolverDivergedError
 from ..model.bar_hinge import Model
@@ -52,6 +51,7 @@ from ..scene import Scene
 from ..terms import bars as _bars
 from ..terms import dihedral as _dihedral
 from ..terms import faces as _faces
+from ..terms import hinges as _hinges
 from ..terms.dihedral import TWO_PI
 from . import explicit_continuum as _ec
 
@@ -77,7 +77,7 @@ def _bar(x, vel, bars, bar_k, bar_rest, bar_c, b, g, laws, law, lp1, lp2):
     i, j = bars[b, 0], bars[b, 1]
     d0, d1, d2, ln = _bars.vector(x, i, j)
     if laws:
-        f = _laws.bar_force_over_length(law[b], ln, bar_rest[b], bar_k[b], lp1[b], lp2[b])
+        f = _bars.law_force_over_length(law[b], ln, bar_rest[b], bar_k[b], lp1[b], lp2[b])
     else:
         f = _bars.hooke_over_length(ln, bar_k[b], bar_rest[b])
     _bars.add_damped(vel, i, j, f, d0, d1, d2, bar_c[b], g)
@@ -90,7 +90,7 @@ def _hinge(x, hinges, hinge_k, hinge_target, theta, h, g, laws, law, lp1, lp2, p
     The angle and gradient of `barhinge.terms.dihedral` (`frame`,
     `add_gradient`: Ghassaei's n/h form).  A hinge whose wing is collinear
     with its axis contributes nothing and keeps its angle.  ``laws``: some
-    hinge has a non-linear law (`barhinge.stiffness.laws.fold_moment`); otherwise the
+    hinge has a non-linear law (`barhinge.terms.hinges.law_moment`); otherwise the
     peer's linear spring.  ``peer``: track the angle by Origami Simulator's
     rule (a jump d = raw - theta[h] below -5 rad gains 2 pi, above 5 rad loses
     2 pi, once); otherwise by the nearest branch (d reduced to [-pi, pi)).
@@ -110,7 +110,7 @@ def _hinge(x, hinges, hinge_k, hinge_target, theta, h, g, laws, law, lp1, lp2, p
     th = theta[h] + d
     theta[h] = th
     if laws:
-        moment = _laws.fold_moment(law[h], th, hinge_target[h], hinge_k[h], lp1[h], lp2[h])
+        moment = _hinges.law_moment(law[h], th, hinge_target[h], hinge_k[h], lp1[h], lp2[h])
     else:
         moment = hinge_k[h] * (th - hinge_target[h])
     _dihedral.add_gradient(g, u, v, wl, wr, moment, fr)

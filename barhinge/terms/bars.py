@@ -12,6 +12,16 @@ Hessian block (material plus geometric stiffness):
 
 placed +K on (a, a), (c, c) and -K on (a, c), (c, a).
 
+Bars under a constitutive law (`barhinge.stiffness.laws.bar_law`: St-Venant,
+Ogden) are the same term evaluated through the law (`law_terms`,
+`law_force_over_length`): with ``U(l)`` the law's energy, the gradient on node
+c is ``U'(l) u`` and the Hessian block
+
+    K = U''(l) u u^T + U'(l) / l (I - u u^T).
+
+The bar-and-hinge `Model` and the MERLIN model (`barhinge.merlin`) both
+evaluate their bars here.
+
 Array layout: ``bars`` (nb, 2) int.
 """
 
@@ -20,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..stiffness.laws import BAR_LINEAR, bar_law
 from .assembly import stencil_pattern
 
 
@@ -137,3 +148,81 @@ def hessian(x, bars, k, rest, rows, cols, vals):
     """
     stencil_pattern(bars, rows, cols)
     hessian_values(x, bars, k, rest, vals)
+
+
+@njit(cache=True)
+def law_terms(x, bars, rest, area, modulus, code, p1, p2, want_grad, want_hess, eout, grad, vals):
+    """Bars under per-bar laws of `barhinge.stiffness.laws.bar_law`: energy, gradient, Hessian.
+
+    Bar b's energy ``U(l; L, A, E)`` of law ``code[b]`` (module docstring for
+    the gradient and the Hessian block K).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n, 3)
+    bars : ndarray of int, shape (nb, 2)
+    rest, area, modulus : ndarray, shape (nb,)
+        Rest length L, cross-section A and modulus E of every bar (a `Model`
+        passes ``A = 1`` and ``E = k L``: the axial stiffness at rest is k).
+    code : ndarray of int, shape (nb,)
+        Law codes (``barhinge.stiffness.laws.BAR_*``).
+    p1, p2 : ndarray, shape (nb,)
+        Law parameters (Ogden's ``alpha1, alpha2``).
+    want_grad, want_hess : bool
+        Whether to add the gradient into ``grad`` (n, 3) and to write the 36
+        Hessian values per bar into ``vals`` (36 nb,), in the layout of
+        `barhinge.terms.assembly.stencil_pattern`.
+    eout, grad, vals : ndarray
+        Per-bar energy (nb,) (always written), gradient and Hessian values.
+
+    Returns
+    -------
+    float
+        Total bar energy.
+    """
+    total = 0.0
+    kk = np.zeros((3, 3))
+    for b in range(bars.shape[0]):
+        i, j = bars[b, 0], bars[b, 1]
+        d0, d1, d2, ln = vector(x, i, j)
+        U, dU, d2U = bar_law(code[b], ln, rest[b], area[b], modulus[b], p1[b], p2[b])
+        eout[b] = U
+        total += U
+        u = (d0 / ln, d1 / ln, d2 / ln)
+        if want_grad:
+            add_pair(grad, i, j, dU * u[0], dU * u[1], dU * u[2])
+        if want_hess:
+            for r in range(3):
+                for c in range(3):
+                    kk[r, c] = (d2U - dU / ln) * u[r] * u[c] + (dU / ln if r == c else 0.0)
+            o = 36 * b
+            for a in range(2):
+                for r in range(3):
+                    for c in range(2):
+                        sign = 1.0 if a == c else -1.0
+                        for q in range(3):
+                            vals[o + 6 * (3 * a + r) + 3 * c + q] = sign * kk[r, q]
+    return total
+
+
+@njit(cache=True, inline="always")
+def law_force_over_length(code, ln, rest, k, p1, p2):
+    """``U'(l) / l`` of a `Model` bar (stiffness ``k``) under law ``code``.
+
+    ``k (l - L) / l`` exactly when linear (`hooke_over_length`); otherwise the
+    law of `barhinge.stiffness.laws.bar_law` with ``A = 1``, ``E = k L``.
+    """
+    if code == BAR_LINEAR:
+        return hooke_over_length(ln, k, rest)
+    _, dU, _ = bar_law(code, ln, rest, 1.0, k * rest, p1, p2)
+    return dU / ln
+
+
+@njit(cache=True)
+def directional(x, bars, lam, out):
+    """``dl_b/dx . lam`` of every bar (what a parameter derivative needs, `barhinge.sensitivities`): ``u_b . (lam_j - lam_i)``; writes ``out`` (nb,)."""
+    for b in range(bars.shape[0]):
+        i, j = bars[b, 0], bars[b, 1]
+        d0, d1, d2, ln = vector(x, i, j)
+        out[b] = (d0 * (lam[j, 0] - lam[i, 0]) + d1 * (lam[j, 1] - lam[i, 1])
+                  + d2 * (lam[j, 2] - lam[i, 2])) / ln

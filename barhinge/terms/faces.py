@@ -261,3 +261,27 @@ def hessian(x, faces, k, rest, rows, cols, vals):
     """
     stencil_pattern(faces, rows, cols)
     hessian_values(x, faces, k, rest, vals)
+
+
+@njit(cache=True)
+def directional(x, faces, lam, angles, out):
+    """``dalpha_tc/dx . lam`` of every corner (what a parameter derivative needs,
+    `barhinge.sensitivities`); writes ``out`` (nf, 3) and the corner angles to
+    ``angles`` (nf, 3); 0 for a collapsed face."""
+    loc = np.zeros((3, 3))
+    for t in range(faces.shape[0]):
+        a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
+        fr = frame(x, a, b, c)
+        angles[t, 0], angles[t, 1], angles[t, 2] = fr[1], fr[2], fr[3]
+        for corner in range(3):
+            out[t, corner] = 0.0
+            if not fr[0]:
+                continue
+            loc[:, :] = 0.0
+            # the face's gradient on local nodes 0..2 with a unit spring force at one corner
+            add_gradient(loc, 0, 1, 2, 1.0 if corner == 0 else 0.0,
+                         1.0 if corner == 1 else 0.0, 1.0 if corner == 2 else 0.0, fr)
+            s = 0.0
+            for k in range(3):
+                s += loc[0, k] * lam[a, k] + loc[1, k] * lam[b, k] + loc[2, k] * lam[c, k]
+            out[t, corner] = s
