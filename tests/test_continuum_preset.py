@@ -5,6 +5,7 @@ match finite differences; solvers and presets that cannot run the terms refuse t
 import numpy as np
 import pytest
 
+import _finite_differences as finite
 import barhinge
 from barhinge.errors import SceneError
 from barhinge.pattern import generators as patterns
@@ -53,16 +54,9 @@ def test_model_gradient_and_hessian_of_a_folded_continuum_sheet_match_finite_dif
     model = barhinge.Model(barhinge.Scene(sheet, stiffness=physical(panels="continuum"), percent=0.4))
     x = model.x0 + np.random.default_rng(5).normal(0.0, 0.02, model.x0.shape)
     g = model.gradient(x)
-    h = 1e-6
-    fd = np.zeros(x.size)
-    fdh = np.zeros((x.size, x.size))
-    for i in range(x.size):
-        d = np.zeros(x.size)
-        d[i] = h
-        d = d.reshape(x.shape)
-        fd[i] = (model.energy(x + d) - model.energy(x - d)) / (2 * h)
-        fdh[:, i] = ((model.gradient(x + d) - model.gradient(x - d)) / (2 * h)).ravel()
-    assert np.abs(g.ravel() - fd).max() < 1e-6 * np.abs(g).max()
+    fd = finite.gradient(model.energy, x)
+    fdh = finite.hessian(model.gradient, x)
+    assert np.abs(g - fd).max() < 1e-6 * np.abs(g).max()
     H = model.hessian(x).toarray()
     assert np.abs(H - fdh).max() < 1e-5 * np.abs(H).max()
     assert np.array_equal(H, H.T)

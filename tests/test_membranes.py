@@ -8,6 +8,7 @@ import pytest
 from scipy.spatial import Delaunay
 from scipy.spatial.transform import Rotation
 
+import _finite_differences as finite
 import barhinge
 from barhinge.pattern import generators as patterns
 from barhinge.terms import membranes as mem
@@ -66,16 +67,9 @@ def test_gradient_and_hessian_match_finite_differences():
     args = term(x0, tri)
     x = x0 + np.random.default_rng(2).normal(0.0, 0.05, x0.shape)
     g = gradient(x, args)
-    h = 1e-6
-    fd = np.zeros(x.size)
-    fdh = np.zeros((x.size, x.size))
-    for i in range(x.size):
-        d = np.zeros(x.size)
-        d[i] = h
-        d = d.reshape(x.shape)
-        fd[i] = (energy(x + d, args) - energy(x - d, args)) / (2 * h)
-        fdh[:, i] = ((gradient(x + d, args) - gradient(x - d, args)) / (2 * h)).ravel()
-    assert np.abs(g.ravel() - fd).max() < 1e-7 * np.abs(g).max()
+    fd = finite.gradient(lambda y: energy(y, args), x)
+    fdh = finite.hessian(lambda y: gradient(y, args), x)
+    assert np.abs(g - fd).max() < 1e-7 * np.abs(g).max()
     pat = StencilPattern(len(x), [tri])
     vals = np.empty(pat.slot.shape[0])
     mem.hessian_values(x, *args, vals)

@@ -9,6 +9,7 @@ import scipy.sparse.linalg as spl
 from scipy.spatial import Delaunay
 from scipy.spatial.transform import Rotation
 
+import _finite_differences as finite
 import barhinge
 from barhinge.pattern import generators as patterns
 from barhinge.terms import plates as pl
@@ -81,18 +82,10 @@ def test_gradient_and_hessian_match_finite_differences(boundary):
     x0, tri = distorted_mesh(5, seed=1)
     _, args = patches(x0, tri, boundary)
     x = x0 + np.random.default_rng(2).normal(0.0, 0.05, x0.shape)
-    E = lambda y: energies(y, args).sum()
     g = gradient(x, args)
-    h = 1e-6
-    fd = np.zeros(x.size)
-    fdh = np.zeros((x.size, x.size))
-    for i in range(x.size):
-        d = np.zeros(x.size)
-        d[i] = h
-        d = d.reshape(x.shape)
-        fd[i] = (E(x + d) - E(x - d)) / (2 * h)
-        fdh[:, i] = ((gradient(x + d, args) - gradient(x - d, args)) / (2 * h)).ravel()
-    assert np.abs(g.ravel() - fd).max() < 1e-7 * np.abs(g).max()
+    fd = finite.gradient(lambda y: energies(y, args).sum(), x)
+    fdh = finite.hessian(lambda y: gradient(y, args), x)
+    assert np.abs(g - fd).max() < 1e-7 * np.abs(g).max()
     H = hessian(x, args).toarray()
     assert np.abs(H - fdh).max() < 1e-6 * np.abs(H).max()
     assert np.array_equal(H, H.T)
