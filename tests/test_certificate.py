@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import scipy.linalg
 
+import _finite_differences as finite
 import barhinge as bh
 from barhinge.pattern import generators as patterns
 from barhinge.result.certificate import Certificate, certify, force_scale
@@ -77,22 +78,11 @@ def test_residual_matches_finite_differences_of_the_energy():
     model.track(x)
     cert = certify(model, x, tol=1e-8)
     # central differences of the total energy, independent of the analytic gradient
-    n, eps = model.n_nodes, 1e-6 * model.radius
-
-    def fd_grad(xx):
-        g = np.zeros((n, 3))
-        for i in range(n):
-            for a in range(3):
-                xp, xm = xx.copy(), xx.copy()
-                xp[i, a] += eps
-                xm[i, a] -= eps
-                g[i, a] = (model.energy(xp) - model.energy(xm)) / (2 * eps)
-        return g
-
-    g = fd_grad(x)
+    eps = 1e-6 * model.radius
+    g = finite.gradient(model.energy, x, eps)
     hinge_ref = model.hinge_state.copy()
     model.hinge_state = np.zeros_like(hinge_ref)
-    g0 = fd_grad(model.x0)  # the drive at the flat start (no loads here)
+    g0 = finite.gradient(model.energy, model.x0, eps)  # the drive at the flat start (no loads here)
     model.hinge_state = hinge_ref
     p = np.linalg.norm(g0, axis=1)
     scale = np.median(p[p > 1e-9 * p.max()])

@@ -7,6 +7,7 @@ and its solvers' behaviour are tested in test_contact_barrier.py."""
 import numpy as np
 import pytest
 
+import _finite_differences as finite
 import barhinge as bh
 from barhinge.contact import detect
 from barhinge.errors import SceneError
@@ -33,15 +34,8 @@ def test_model_contact_gradient_and_hessian_match_finite_differences():
     g = m.gradient(x)
     h = m.hessian(x).toarray()
     assert np.array_equal(h, h.T)
-    step = 1e-6
-    for i in range(3 * m.n_nodes):
-        xp, xm = x.copy().reshape(-1), x.copy().reshape(-1)
-        xp[i] += step
-        xm[i] -= step
-        gfd = (m.energy(xp.reshape(-1, 3)) - m.energy(xm.reshape(-1, 3))) / (2 * step)
-        assert gfd == pytest.approx(g.reshape(-1)[i], abs=1e-6 * np.abs(g).max())
-        col = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).reshape(-1) / (2 * step)
-        assert np.abs(col - h[:, i]).max() <= 1e-5 * np.abs(h).max()
+    assert np.abs(finite.gradient(m.energy, x) - g).max() <= 1e-6 * np.abs(g).max()
+    assert np.abs(finite.hessian(m.gradient, x) - h).max() <= 1e-5 * np.abs(h).max()
 
 
 def _diagonal_crease():

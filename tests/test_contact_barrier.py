@@ -5,6 +5,7 @@ that keep their layers a thickness apart at every accepted state, and no change 
 import numpy as np
 import pytest
 
+import _finite_differences as finite
 import barhinge as bh
 from barhinge.contact import barrier
 from barhinge.contact.barrier import BarrierTerm
@@ -65,20 +66,16 @@ def test_barrier_gradient_and_exact_hessian_match_central_differences(config, z)
     h = term.hessian(x, len(x)).toarray()
     assert np.array_equal(h, h.T)
     step = 1e-7
-    gf = np.zeros(x.size)
-    hf = np.zeros((x.size, x.size))
-    for i in range(x.size):
-        xp, xm = x.reshape(-1).copy(), x.reshape(-1).copy()
-        xp[i] += step
-        xm[i] -= step
-        xp, xm = xp.reshape(x.shape), xm.reshape(x.shape)
-        gf[i] = (term.energy(xp) - term.energy(xm)) / (2 * step)
-        gp, gm = np.zeros_like(x), np.zeros_like(x)
-        term.gradient(xp, gp)
-        term.gradient(xm, gm)
-        hf[:, i] = (gp - gm).reshape(-1) / (2 * step)
+
+    def gradient(y):
+        out = np.zeros_like(y)
+        term.gradient(y, out)
+        return out
+
+    gf = finite.gradient(term.energy, x, step)
+    hf = finite.hessian(gradient, x, step)
     assert np.abs(g).max() > 0.0
-    assert np.abs(gf - g.reshape(-1)).max() <= 1e-6 * np.abs(g).max()
+    assert np.abs(gf - g).max() <= 1e-6 * np.abs(g).max()
     assert np.abs(hf - h).max() <= 1e-5 * np.abs(h).max()
     assert np.abs(g.sum(axis=0)).max() <= 1e-12 * np.abs(g).max()  # action and reaction
 

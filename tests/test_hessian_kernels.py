@@ -9,24 +9,13 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+import _finite_differences as finite
 import barhinge as bh
 from barhinge.pattern import generators as patterns
 from barhinge.meshing import triangulate
 from barhinge.model.bar_hinge import Model
 from barhinge.solvers import newton
 from barhinge.terms import assembly, hinges
-
-
-def _fd_jacobian(model, x, eps=1e-6):
-    """Dense (3n, 3n) central difference of Model.gradient at ``x`` (hinge branches fixed)."""
-    n3 = x.size
-    out = np.zeros((n3, n3))
-    for i in range(n3):
-        xp, xm = x.ravel().copy(), x.ravel().copy()
-        xp[i] += eps
-        xm[i] -= eps
-        out[:, i] = (model.gradient(xp.reshape(x.shape)) - model.gradient(xm.reshape(x.shape))).ravel()
-    return out / (2 * eps)
 
 
 def _folded_states(model, rng, count):
@@ -50,7 +39,7 @@ def test_assembled_hessian_is_fd_jacobian_of_gradient_and_exactly_symmetric(make
         h = model.hessian(x)
         assert isinstance(h, sp.csr_matrix) and h.shape == (x.size, x.size)
         hd = h.toarray()
-        hfd = _fd_jacobian(model, x)
+        hfd = finite.hessian(model.gradient, x)  # hinge branches fixed
         scale = np.abs(hd).max()
         assert np.abs(hd - hfd).max() < 1e-8 * scale  # FD error here ~3e-11
         # symmetric to the bit: symmetric element blocks summed in element order
@@ -73,7 +62,7 @@ def test_cached_pattern_gives_fresh_values_every_call():
     h.indices[:] = 0
     h.data[:] = 0.0
     assert np.array_equal(model.hessian(xa).toarray(), ha)
-    hfd = _fd_jacobian(model, xb)
+    hfd = finite.hessian(model.gradient, xb)
     assert np.abs(hb - hfd).max() < 1e-6 * np.abs(hb).max()
 
 

@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+import _finite_differences as finite
 from barhinge.stiffness import laws
 from barhinge.errors import SceneError
 
@@ -244,21 +245,10 @@ def test_model_with_laws_gradient_and_hessian_against_fd(fold_deg):
                           math.radians(50), math.radians(300))
     assert e["fold_hinges"] == pytest.approx(ref, rel=1e-12)
     g = m.gradient(x)
-    h = 1e-6
-    gn = np.zeros_like(g)
-    for p in range(x.size):
-        xp, xm = x.ravel().copy(), x.ravel().copy()
-        xp[p] += h
-        xm[p] -= h
-        gn.ravel()[p] = (m.energy(xp.reshape(-1, 3)) - m.energy(xm.reshape(-1, 3))) / (2 * h)
+    gn = finite.gradient(m.energy, x)
     assert np.abs(g - gn).max() < 1e-7 * np.abs(g).max()
     H = m.hessian(x).toarray()
-    Hn = np.zeros_like(H)
-    for p in range(x.size):
-        xp, xm = x.ravel().copy(), x.ravel().copy()
-        xp[p] += h
-        xm[p] -= h
-        Hn[:, p] = (m.gradient(xp.reshape(-1, 3)) - m.gradient(xm.reshape(-1, 3))).ravel() / (2 * h)
+    Hn = finite.hessian(m.gradient, x)
     assert np.abs(H - Hn).max() < 1e-6 * np.abs(H).max()
     assert np.abs(H - H.T).max() < 1e-12 * np.abs(H).max()
 

@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import _finite_differences as finite
 import barhinge as bh
 from barhinge.errors import SceneError
 from barhinge.model.bar_hinge import Model
@@ -21,16 +22,7 @@ def _mesh(name):
 
 
 def _fd_check(model, x, eps=1e-6):
-    g = model.gradient(x)
-    gfd = np.zeros_like(x)
-    hfd = np.zeros((x.size, x.size))
-    for i in range(x.size):
-        xp, xm = x.ravel().copy(), x.ravel().copy()
-        xp[i] += eps
-        xm[i] -= eps
-        gfd.ravel()[i] = (model.energy(xp.reshape(x.shape)) - model.energy(xm.reshape(x.shape))) / (2 * eps)
-        hfd[:, i] = (model.gradient(xp.reshape(x.shape)) - model.gradient(xm.reshape(x.shape))).ravel() / (2 * eps)
-    return g, gfd, hfd
+    return model.gradient(x), finite.gradient(model.energy, x, eps), finite.hessian(model.gradient, x, eps)
 
 
 @pytest.mark.parametrize("terms", [None, ("bars",), ("fold_hinges", "facet_hinges"), ("faces",)])

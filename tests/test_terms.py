@@ -9,31 +9,11 @@ branch), and thin triangles.
 import numpy as np
 import pytest
 
+import _finite_differences as finite
 from barhinge.pattern.crease_pattern import CreasePattern
 from barhinge.terms import bars, dihedral, faces, hinges
 
 EPS = 1e-6
-
-
-def _fd_grad(f, x):
-    g = np.zeros_like(x)
-    for idx in np.ndindex(x.shape):
-        xp, xm = x.copy(), x.copy()
-        xp[idx] += EPS
-        xm[idx] -= EPS
-        g[idx] = (f(xp) - f(xm)) / (2 * EPS)
-    return g
-
-
-def _fd_hess(grad, x):
-    n = x.size
-    h = np.zeros((n, n))
-    for i in range(n):
-        xp, xm = x.ravel().copy(), x.ravel().copy()
-        xp[i] += EPS
-        xm[i] -= EPS
-        h[:, i] = (grad(xp.reshape(x.shape)) - grad(xm.reshape(x.shape))).ravel() / (2 * EPS)
-    return h
 
 
 def _coo_dense(rows, cols, vals, n):
@@ -102,12 +82,12 @@ def test_hinge_energy_gradient_hessian_fd(fold):
     hinges.angles(x, H, ref, th)
     assert abs(th[0] - fold) < 1e-9  # continuous branch, not wrapped into (-pi, pi]
     g = grad(x)
-    gfd = _fd_grad(energy, x)
+    gfd = finite.gradient(energy, x, EPS)
     assert np.abs(g - gfd).max() < 1e-7 * max(1.0, np.abs(g).max())
     rows, cols, vals = (np.zeros(144, np.int64), np.zeros(144, np.int64), np.zeros(144))
     hinges.hessian(x, H, k, target, ref, rows, cols, vals)
     hm = _coo_dense(rows, cols, vals, 12)
-    hfd = _fd_hess(grad, x)
+    hfd = finite.hessian(grad, x, EPS)
     assert np.abs(hm - hfd).max() < 1e-6 * max(1.0, np.abs(hm).max())
     assert np.abs(hm - hm.T).max() < 1e-13 * max(1.0, np.abs(hm).max())
     # the four angle gradients sum to zero (translation invariance, docs/derivations.md §dihedral-gradient)
@@ -160,11 +140,11 @@ def test_face_energy_gradient_hessian_fd(seed, thin):
 
     g = grad(x)
     scale = max(1.0, np.abs(g).max())
-    assert np.abs(g - _fd_grad(energy, x)).max() < 1e-6 * scale
+    assert np.abs(g - finite.gradient(energy, x, EPS)).max() < 1e-6 * scale
     rows, cols, vals = np.zeros(81, np.int64), np.zeros(81, np.int64), np.zeros(81)
     faces.hessian(x, F, k, rest, rows, cols, vals)
     hm = _coo_dense(rows, cols, vals, 9)
-    hfd = _fd_hess(grad, x)
+    hfd = finite.hessian(grad, x, EPS)
     tol = (1e-4 if thin else 1e-6) * max(1.0, np.abs(hm).max())
     assert np.abs(hm - hfd).max() < tol
     assert np.abs(hm - hm.T).max() < 1e-12 * max(1.0, np.abs(hm).max())
@@ -185,11 +165,12 @@ def test_bar_energy_gradient_hessian_fd(seed):
         return g
 
     g = grad(x)
-    assert np.abs(g - _fd_grad(lambda y: bars.energy(y, B, k, rest, out), x)).max() < 1e-6 * np.abs(g).max()
+    gfd = finite.gradient(lambda y: bars.energy(y, B, k, rest, out), x, EPS)
+    assert np.abs(g - gfd).max() < 1e-6 * np.abs(g).max()
     rows, cols, vals = np.zeros(108, np.int64), np.zeros(108, np.int64), np.zeros(108)
     bars.hessian(x, B, k, rest, rows, cols, vals)
     hm = _coo_dense(rows, cols, vals, 9)
-    assert np.abs(hm - _fd_hess(grad, x)).max() < 1e-6 * np.abs(hm).max()
+    assert np.abs(hm - finite.hessian(grad, x, EPS)).max() < 1e-6 * np.abs(hm).max()
     # damped gradient: zero relative velocity adds nothing; a rigid velocity adds nothing
     gd = np.zeros((3, 3))
     bars.gradient_damped(x, np.ones((3, 3)), B, k, rest, np.ones(3), gd)
