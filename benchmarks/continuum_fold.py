@@ -20,29 +20,25 @@ import argparse
 import math
 import time
 
-import numpy as np
+from _continuum_sheet import PANELS, add_sheet_arguments, miura_mesh, paper
 
 
 def main(argv=None) -> None:
     import barhinge as bh
-    from barhinge.meshing.gmsh_mesh import mesh as gmsh_mesh
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cells", type=int, default=4)
-    ap.add_argument("--h", type=float, default=0.05)
+    add_sheet_arguments(ap)
     ap.add_argument("--repeats", type=int, default=2)
     args = ap.parse_args(argv)
-    pattern = bh.patterns.miura(args.cells, args.cells, 1.0, 1.0, math.radians(60.0))
-    mesh = gmsh_mesh(pattern, args.h * float(np.ptp(pattern.vertices, axis=0).max()))
-    print(f"miura {args.cells} x {args.cells}, gmsh h = {args.h}: {mesh.n_vertices} nodes, "
-          f"{len(mesh.faces)} triangles")
-    for panels in ("filipov", "continuum"):
-        paper = bh.PhysicalStiffness(E=1e3, nu=0.3, t=0.01, crease_length_scale=1.0, panels=panels)
+    mesh, label = miura_mesh(args.cells, args.h)
+    print(label)
+    for panels in PANELS:
+        stiffness = paper(panels)
         terms = ("bars", "fold_hinges", "facet_hinges") if panels == "filipov" else None
         build, solve = math.inf, math.inf
         for _ in range(args.repeats):
             t0 = time.perf_counter()
-            model = bh.Model(bh.Scene(mesh, stiffness=paper, terms=terms, percent=0.5))
+            model = bh.Model(bh.Scene(mesh, stiffness=stiffness, terms=terms, percent=0.5))
             t1 = time.perf_counter()
             result = bh.fold(model, solver="newton")
             t2 = time.perf_counter()
