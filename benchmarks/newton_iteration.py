@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 
 import numpy as np
 import scipy.sparse as sp
@@ -57,21 +56,13 @@ from barhinge.solvers import newton
 from barhinge.linalg.factorization import Cholesky
 from barhinge.linalg.linear import StaticProblem, shifted_factor
 
+from _timing import min_cpu
+
 MERLIN2_CPU_PER_ITERATION = 10.6  # s, 2,523 unknowns (implicit-reference/README.md)
 MERLIN2_UNKNOWNS = 2523
 REPEAT = 7
 #: the goals: seconds per Newton iteration allowed at these cell counts (2,523 and 9,843 unknowns)
 GOALS = {10: 0.01, 20: 0.08}
-
-
-def _min_cpu(fn, repeat):
-    fn()  # warm (numba dispatch, caches)
-    ts = []
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        ts.append(time.process_time() - t)
-    return float(min(ts))
 
 
 def _superlu_factor(k):
@@ -99,13 +90,13 @@ def iteration_profile(cells: int, repeat: int) -> dict:
     out = dict(
         unknowns=3 * model.n_nodes, free=len(prob.free), nnz=k.nnz, newton_iterations=sol.iterations,
         tau=tau, definite=definite,
-        assembly=_min_cpu(lambda: (prob.gradient(x), prob.reduced_hessian(x)), repeat),
-        analysis=_min_cpu(lambda: Cholesky().factor(k), 3),
-        factor=_min_cpu(lambda: shifted_factor(k, factor=chol), repeat),
-        solve=_min_cpu(lambda: chol.solve(-g), repeat),
-        energy=_min_cpu(lambda: prob.energy(x), repeat),
-        superlu_factor=_min_cpu(lambda: _superlu_factor(k), repeat),
-        superlu_solve=_min_cpu(lambda: lu.solve(-g), repeat),
+        assembly=min_cpu(lambda: (prob.gradient(x), prob.reduced_hessian(x)), repeat),
+        analysis=min_cpu(lambda: Cholesky().factor(k), 3),
+        factor=min_cpu(lambda: shifted_factor(k, factor=chol), repeat),
+        solve=min_cpu(lambda: chol.solve(-g), repeat),
+        energy=min_cpu(lambda: prob.energy(x), repeat),
+        superlu_factor=min_cpu(lambda: _superlu_factor(k), repeat),
+        superlu_solve=min_cpu(lambda: lu.solve(-g), repeat),
     )
     out["analysis"] = max(out["analysis"] - out["factor"], 0.0)  # a fresh object: analysis + factor
     out["iteration"] = out["assembly"] + out["factor"] + out["solve"] + out["energy"]
@@ -170,7 +161,7 @@ def _merlin(p10):
         _, K2 = m_assemble()
         return K2[free][:, free]
 
-    tm_asm, tm_sol = _min_cpu(m_assemble_slice, REPEAT), _min_cpu(m_solve, REPEAT)
+    tm_asm, tm_sol = min_cpu(m_assemble_slice, REPEAT), min_cpu(m_solve, REPEAT)
 
     print(f"MerlinModel.n5b8: {mm.n_nodes} nodes, {3 * mm.n_nodes} unknowns ({n_mfree} free), "
           f"{len(mm.bars)} bars, {len(mm.hinges)} hinges; K has {Kff.nnz} non-zeros (free block)")

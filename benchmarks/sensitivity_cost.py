@@ -57,22 +57,14 @@ from barhinge.linalg.linear import StaticProblem, shifted_factor
 from barhinge.sensitivities import refold
 from barhinge.sensitivities.parameters import ORIGAMI_SIMULATOR, PHYSICAL
 
+from _timing import min_cpu
+
 #: the goal: adjoint gradient / one Newton iteration
 GOAL = 3.0
 #: residual of the refolds: 1e-12 is below the round-off floor of the clamped physical sheet
 #: (a refold stopped at 1.1e-12), and 1e-11 is far below what the 1e-5 agreement needs
 REFOLD_TOL = 1e-11
 MODEL_PARAMETERS = ("fold_targets", "percent", "crease_stiffness", "loads", "vertices")
-
-
-def _min_cpu(fn, repeat):
-    fn()  # warm (numba dispatch, caches)
-    ts = []
-    for _ in range(repeat):
-        t = time.process_time()
-        fn()
-        ts.append(time.process_time() - t)
-    return float(min(ts))
 
 
 def _cpu(fn):
@@ -110,10 +102,10 @@ def cost(cells: int, repeat: int) -> dict:
     shifted_factor(k, factor=chol)
     g = prob.gradient(x).reshape(-1)[prob.free]
     parts = dict(
-        assembly=_min_cpu(lambda: (prob.gradient(x), prob.reduced_hessian(x)), repeat),
-        factor=_min_cpu(lambda: shifted_factor(k, factor=chol), repeat),
-        solve=_min_cpu(lambda: chol.solve(-g), repeat),
-        energy=_min_cpu(lambda: prob.energy(x), repeat),
+        assembly=min_cpu(lambda: (prob.gradient(x), prob.reduced_hessian(x)), repeat),
+        factor=min_cpu(lambda: shifted_factor(k, factor=chol), repeat),
+        solve=min_cpu(lambda: chol.solve(-g), repeat),
+        energy=min_cpu(lambda: prob.energy(x), repeat),
     )
     iteration = sum(parts.values())
     q = ("fold_angle", _fold_edge(scene))
@@ -121,7 +113,7 @@ def cost(cells: int, repeat: int) -> dict:
     folded = _cpu(lambda: bh.sensitivity(res, q, wrt, scene=model))
     fresh = bh.Model(scene)
     first = _cpu(lambda: bh.sensitivity(res, q, wrt, scene=fresh))
-    repeated = _min_cpu(lambda: bh.sensitivity(res, q, wrt, scene=fresh), repeat)
+    repeated = min_cpu(lambda: bh.sensitivity(res, q, wrt, scene=fresh), repeat)
     with_scene = _cpu(lambda: bh.sensitivity(res, q, wrt, scene=scene))
     return dict(nodes=model.n_nodes, free=len(prob.free), fold_cpu=fold_cpu,
                 newton_iterations=res.steps, iteration=iteration, parts=parts, folded=folded, first=first,
