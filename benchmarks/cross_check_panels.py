@@ -3,11 +3,11 @@
 For every pattern and load case of `studies.cross_check_study.CONFIG` (Miura
 4 x 4 stretch and bend, waterbomb stretch and bend, Kresling compress and
 twist; the same material, crease length scales, fold percents, forces and
-shell levels), the pattern is folded (`barhinge.fold`, contact off) and
-cross-checked (`studies.crosscheck.cross_check`) twice: with today's
-``panels="filipov"`` (bars, fold hinges and facet hinges, the study's terms)
-and with ``panels="continuum"`` (fold hinges, constant-strain membranes and
-the plate triangle; the preset's default terms).  Printed per case: the
+shell levels), the pattern is folded (`studies.cross_check_study.pattern_scene`:
+`barhinge.fold`, contact off) and cross-checked (`studies.crosscheck.cross_check`)
+twice: with today's ``panels="filipov"`` (bars, fold hinges and facet hinges, the
+study's terms) and with ``panels="continuum"`` (fold hinges, constant-strain
+membranes and the plate triangle; the preset's default terms).  Printed per case: the
 stiffness ratio minus one against the shell's Richardson-extrapolated
 compliance, the shell's own error estimate, and the seconds of the check.
 Each model is compared at its own folded state.
@@ -20,55 +20,11 @@ Run:  .venv/bin/python benchmarks/cross_check_panels.py [--quick] [--h H] [--lev
 from __future__ import annotations
 
 import argparse
-import math
 import time
-import warnings
-
-import numpy as np
-
-
-def scene_of(spec, material, panels, h=None):
-    """(scene, folded Result or None, positions, size): `studies.cross_check_study`'s scene of
-    ``spec`` with the panel model ``panels``; ``h`` (a fraction of the pattern's size) meshes
-    the flat patterns with gmsh, conforming to the creases (`barhinge.meshing.gmsh_mesh.mesh`),
-    instead of triangulating each panel."""
-    import barhinge as bh
-    from barhinge.examples import PATTERNS
-
-    if spec["kind"] == "miura":
-        c = spec["cells"]
-        pattern = bh.patterns.miura(c, c, 1.0, 1.0, math.radians(spec["alpha_deg"]))
-        mesh = bh.triangulate(pattern)
-        size = 1.0
-    elif spec["kind"] == "svg":
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", bh.PatternWarning)
-            pattern = bh.load(PATTERNS / "origami-simulator" / "assets" / spec["file"])
-        mesh = bh.triangulate(pattern)
-        size = float(np.ptp(mesh.vertices, axis=0).max())
-    else:
-        h = None  # the Kresling is built folded: no flat pattern to mesh
-        flat = bh.triangulate(bh.patterns.kresling(spec["n"], spec["layers"]))
-        X = bh.patterns.kresling_folded(spec["n"], spec["layers"])
-        mesh = flat.copy(vertices=X, fold_angles=flat.measured_fold_angles(X))
-        size = 1.0
-    if h is not None:
-        from barhinge.meshing.gmsh_mesh import mesh as gmsh_mesh
-
-        mesh = gmsh_mesh(pattern, h * float(np.ptp(pattern.vertices, axis=0).max()))
-    t = spec.get("thickness", material["t"] / size) * size
-    paper = bh.PhysicalStiffness(E=material["E"], nu=material["nu"], t=t,
-                                 crease_length_scale=spec["crease_scale"] * size, panels=panels)
-    terms = ("bars", "fold_hinges", "facet_hinges") if panels == "filipov" else None
-    if spec["kind"] == "kresling":
-        return bh.Scene(mesh, stiffness=paper, terms=terms, percent=1.0), None, mesh.vertices_3d, size
-    scene = bh.Scene(mesh, stiffness=paper, terms=terms, percent=spec["percent"])
-    result = bh.fold(scene, contact="off")
-    return scene, result, result.positions, size
 
 
 def main(argv=None) -> None:
-    from studies.cross_check_study import CONFIG, QUICK_CONFIG
+    from studies.cross_check_study import CONFIG, QUICK_CONFIG, pattern_scene
     from studies.crosscheck import cross_check, natural_load_case
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -89,7 +45,7 @@ def main(argv=None) -> None:
         levels = args.levels or spec.get("levels", config["levels"])
         for panels in args.panels:
             t0 = time.perf_counter()
-            scene, result, X, size = scene_of(spec, config["material"], panels, args.h)
+            scene, result, X, size = pattern_scene(spec, config["material"], panels, args.h)
             if result is not None and not result.equilibrium:
                 print(f"{spec['name']:10s} {'-':10s} {panels:9s} fold: {result.status} "
                       f"({time.perf_counter() - t0:.1f} s)", flush=True)

@@ -122,17 +122,45 @@ DISCLOSURES = (
 
 
 # ------------------------------------------------------------------ scenes
-def _scene(spec, material):
-    """(scene, folded Result or None, positions) of a pattern spec."""
+def pattern_scene(spec, material, panels="filipov", h=None):
+    """The scene of a pattern spec, folded to its percent with contact off.
+
+    Parameters
+    ----------
+    spec : dict
+        One entry of ``CONFIG["patterns"]`` (``kind`` "miura", "svg" or "kresling" and its
+        geometry, ``percent``, ``crease_scale``, optionally ``thickness``).
+    material : dict
+        ``E``, ``nu`` and ``t`` (``t`` relative to the pattern's size), as `MATERIAL`.
+    panels : {"filipov", "continuum"}
+        The panel model of `barhinge.PhysicalStiffness`: the study's "filipov" runs its
+        terms (bars, fold and facet hinges), "continuum" the preset's own.
+    h : float, optional
+        A gmsh element size as a fraction of the pattern's size: the flat patterns are meshed
+        by `barhinge.meshing.gmsh_mesh.mesh`, conforming to the creases, instead of one
+        triangulated panel per face (the study's).  The Kresling ignores it: it is built
+        folded, with no flat pattern to mesh.
+
+    Returns
+    -------
+    scene : barhinge.Scene
+    result : barhinge.Result or None
+        The fold; None for the Kresling, whose rest state is the folded tube.
+    positions : ndarray, shape (n, 3)
+        The state to check about, pattern units.
+    size : float
+        The pattern's size (its largest extent; 1 for the generators), which scales the
+        thickness, the crease length scale and the study's forces.
+    """
     import warnings
 
     import barhinge as bh
     from barhinge.examples import PATTERNS
 
-    terms = ("bars", "fold_hinges", "facet_hinges")
     if spec["kind"] == "miura":
         c = spec["cells"]
-        mesh = bh.triangulate(bh.patterns.miura(c, c, 1.0, 1.0, math.radians(spec["alpha_deg"])))
+        pattern = bh.patterns.miura(c, c, 1.0, 1.0, math.radians(spec["alpha_deg"]))
+        mesh = bh.triangulate(pattern)
         size = 1.0
     elif spec["kind"] == "svg":
         with warnings.catch_warnings():
@@ -145,9 +173,14 @@ def _scene(spec, material):
         X = bh.patterns.kresling_folded(spec["n"], spec["layers"])
         mesh = flat.copy(vertices=X, fold_angles=flat.measured_fold_angles(X))
         size = 1.0
+    if h is not None and spec["kind"] != "kresling":
+        from barhinge.meshing.gmsh_mesh import mesh as gmsh_mesh
+
+        mesh = gmsh_mesh(pattern, h * float(np.ptp(pattern.vertices, axis=0).max()))
     t = spec.get("thickness", material["t"] / size) * size
     paper = bh.PhysicalStiffness(E=material["E"], nu=material["nu"], t=t,
-                                 crease_length_scale=spec["crease_scale"] * size)
+                                 crease_length_scale=spec["crease_scale"] * size, panels=panels)
+    terms = ("bars", "fold_hinges", "facet_hinges") if panels == "filipov" else None
     if spec["kind"] == "kresling":
         scene = bh.Scene(mesh, stiffness=paper, terms=terms, percent=1.0)
         return scene, None, mesh.vertices_3d, size
@@ -164,7 +197,7 @@ def pattern_point(point: dict) -> dict:
 
     spec = point["pattern"]
     t0 = time.perf_counter()
-    scene, result, X, size = _scene(spec, point["material"])
+    scene, result, X, size = pattern_scene(spec, point["material"])
     fold_s = time.perf_counter() - t0
     out = {"name": spec["name"], "nodes": scene.mesh.n_vertices, "facets": len(scene.mesh.faces),
            "fold_s": fold_s, "fold_status": "at rest" if result is None else result.status, "cases": []}

@@ -59,12 +59,12 @@ def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_b
     Richardson error of the finest level is within the study's 5 %."""
     import math
 
-    from studies.cross_check_study import CONFIG, MATERIAL, _scene
+    from studies.cross_check_study import CONFIG, MATERIAL, pattern_scene
     from studies.crosscheck import cross_check, natural_load_case, richardson
 
     spec = CONFIG["patterns"][1]
     assert spec["name"] == "waterbomb" and spec["levels"] == [4, 8, 16]
-    scene, result, X, size = _scene(spec, MATERIAL)
+    scene, result, X, size = pattern_scene(spec, MATERIAL)
     assert result.certificate.equilibrium  # of the contact-free model; its layers cross (above)
     for case, force in spec["cases"]:
         f, sup = natural_load_case(scene.mesh, X, case, force * size)
@@ -82,11 +82,11 @@ def test_waterbomb_shell_is_pre_asymptotic_to_eight_subdivisions_and_converges_b
 def test_verdict_says_when_the_shell_is_not_in_its_asymptotic_range():
     """The waterbomb on levels 1, 2, 4: the shell's compliance falls from 1 to 2 subdivisions and rises
     from 2 to 4 (no observed order), so the verdict must not pass its last difference off as the error."""
-    from studies.cross_check_study import CONFIG, MATERIAL, _scene
+    from studies.cross_check_study import CONFIG, MATERIAL, pattern_scene
     from studies.crosscheck import cross_check, natural_load_case
 
     spec = CONFIG["patterns"][1]
-    scene, result, X, size = _scene(spec, MATERIAL)
+    scene, result, X, size = pattern_scene(spec, MATERIAL)
     case, force = spec["cases"][0]
     f, sup = natural_load_case(scene.mesh, X, case, force * size)
     check = cross_check(result, {case: f}, scene=scene, supports=sup, levels=(1, 2, 4))
