@@ -14,7 +14,10 @@ computations.
 
 from __future__ import annotations
 
+import base64
 import dataclasses
+import json
+import re
 
 import numpy as np
 import pytest
@@ -388,3 +391,75 @@ def test_the_command_line_prints_the_adjoint_of_the_same_fold(capsys):
     assert len([line for line in out.splitlines() if line.startswith("    edge")]) == 3
     assert main(["sensitivity", "flappingBird.svg", "--edge", "10000"]) == 2
     assert "is not a crease" in capsys.readouterr().err
+
+
+def _page_data(path) -> dict:
+    """The JSON the viewer page embeds (as tests/test_viewer.py reads it)."""
+
+    text = path.read_text(encoding="utf-8")
+    return json.loads(re.search(r'<script type="application/json" id="barhinge-data">(.*?)</script>',
+                                text, re.S).group(1))
+
+
+def test_the_command_line_writes_a_page_coloured_by_the_vertex_derivative(tmp_path, capsys):
+    """``--html``: one frame, the folded state, with the map ``d_vertex`` = |dq/dvertex| per vertex.
+    Under Origami Simulator's normalised frame the frame is held; it does not move with a vertex
+    off the bounding box and off the bounding sphere, so there the map is the full derivative,
+    checked against refolded central differences of the normalised scene itself."""
+    from barhinge.cli import main
+    from barhinge.cli.sensitivity import vertex_sensitivity
+
+    out = tmp_path / "bird.html"
+    rc = main(["sensitivity", "flappingBird.svg", "--percent", "0.5", "--edge", "45", "--top", "0",
+               "--html", str(out)])
+    printed = capsys.readouterr().out
+    assert rc == 0, printed
+    assert f"{out} written" in printed
+    data = _page_data(out)
+    entry = data["maps"]["d_vertex"]
+    assert entry["label"] == "|d fold angle of edge 45 / d vertex|" and entry["unit"] == "rad/unit"
+    assert len(data["positions"]) == 1 and len(entry["data"]) == 1  # the folded state alone
+    with pytest.warns(bh.examples.ShippedExampleWarning):
+        scene = bh.Scene(bh.triangulate(bh.load("flappingBird.svg")), percent=0.5)
+    res = bh.fold(scene, tol=1e-8)
+    norms = vertex_sensitivity(res, ("fold_angle", 45), 1e-8)
+    assert entry["hi"] == pytest.approx(norms.max(), rel=1e-9) and norms.max() > 0
+    # the map's bytes are the norms over [lo, hi] (one byte each)
+    stored = np.frombuffer(base64.b64decode(entry["data"][0]), dtype=np.uint8)
+    np.testing.assert_allclose(entry["lo"] + stored / 255 * (entry["hi"] - entry["lo"]), norms,
+                               atol=(entry["hi"] - entry["lo"]) / 255)
+    # a vertex strictly inside the bounding box and the sphere: the frame does not move with it
+    v = scene.mesh.vertices
+    centre = 0.5 * (v.min(0) + v.max(0))
+    radius = np.linalg.norm(v - centre, axis=1)
+    inside = np.flatnonzero(np.all((v > v.min(0) + 1e-9) & (v < v.max(0) - 1e-9), axis=1)
+                            & (radius < radius.max() - 1e-9))
+    node = int(inside[np.argmax(norms[inside])])
+    h = 1e-4 * float(np.ptp(v))
+    fd = [refold.difference(res, ("fold_angle", 45), "vertices", h, np.eye(v.size)[v.shape[1] * node + c]
+                            .reshape(v.shape), tol=1e-10)[0] for c in range(v.shape[1])]
+    assert np.linalg.norm(fd) == pytest.approx(norms[node], rel=1e-5)
+
+
+def test_the_command_line_html_needs_an_html_name(tmp_path, capsys):
+    from barhinge.cli import main
+
+    assert main(["sensitivity", "flappingBird.svg", "--html", str(tmp_path / "x.png")]) == 2
+    assert "NAME.html" in capsys.readouterr().err
+
+
+def test_the_command_line_html_reports_an_unsupported_vertex_derivative(tmp_path, capsys, monkeypatch):
+    """A panel (N5B8) mesh and the contact term have no vertex derivative: the page is not written,
+    the error says why (and the derivative table before it is printed as without --html)."""
+    from barhinge.cli import main
+
+    triangulate = bh.triangulate
+    monkeypatch.setattr(bh, "triangulate", lambda pattern: triangulate(pattern, panels="n5b8"))
+    out = tmp_path / "bird.html"
+    rc = main(["sensitivity", "flappingBird.svg", "--percent", "0.5", "--edge", "45", "--html", str(out)])
+    assert rc == 2 and not out.exists()
+    assert "panel mesh" in capsys.readouterr().err
+    # at 60 % the bird's layers touch and the fold takes the contact term, which has none either
+    monkeypatch.setattr(bh, "triangulate", triangulate)
+    assert main(["sensitivity", "flappingBird.svg", "--html", str(out)]) == 2 and not out.exists()
+    assert "contact term" in capsys.readouterr().err

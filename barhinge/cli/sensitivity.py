@@ -2,11 +2,15 @@
 depends on the fold percent, Origami Simulator's constants and every crease's target.
 
 The fold is `barhinge.fold`'s default (``"auto"``, certified to ``--tol``); the derivatives are
-`barhinge.sensitivity`'s (the adjoint method, one solve for all of them).
+`barhinge.sensitivity`'s (the adjoint method, one solve for all of them).  ``--html FILE``
+also writes the viewer page (`barhinge.io.html`) of the folded sheet with one more colour
+map: the norm, per vertex, of the derivative with respect to the flat sheet's coordinates of
+that vertex (`vertex_sensitivity`).
 """
 
 from __future__ import annotations
 
+import os
 import sys
 import textwrap
 
@@ -31,7 +35,9 @@ def add_parser(sub):
             "parameters, then print the derivative of one crease's fold angle (or of the "
             "energy) with respect to the fold percent, the preset's constants and the target "
             "of every crease (the largest first), by the adjoint method. Exit status 1 when "
-            "the fold is not a certified stable equilibrium (nothing to differentiate).", 78),
+            "the fold is not a certified stable equilibrium (nothing to differentiate). --html "
+            "also writes the viewer page of the folded sheet coloured by |d quantity / d vertex|; "
+            "exit status 2 when the fold has no such derivative (panels, contact).", 78),
         epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("pattern", help="crease pattern file (.fold or .svg) or a shipped example's name")
@@ -43,6 +49,9 @@ def add_parser(sub):
     p.add_argument("--energy", action="store_true", help="differentiate the energy instead")
     p.add_argument("--top", type=number(int, 0, 10**6), default=10, metavar="N",
                    help="creases listed, the largest |derivative| first (default 10)")
+    p.add_argument("--html", default=None, metavar="FILE",
+                   help="also write the viewer page (.html) of the folded sheet, coloured by "
+                        "|d quantity / d vertex| (the flat sheet's coordinates of each vertex)")
     p.add_argument("--tol", type=number(float, 0.0, 1.0, lo_open=True, hi_open=True), default=1e-8,
                    metavar="TOL", help="relative residual of the fold (default 1e-8)")
     add_pattern_options(p)
@@ -53,6 +62,80 @@ def _central_crease(mesh, creases) -> int:
     v = mesh.vertices_3d
     mid = 0.5 * (v[mesh.edges[creases, 0]] + v[mesh.edges[creases, 1]])
     return int(creases[np.argmin(np.linalg.norm(mid - 0.5 * (v.min(0) + v.max(0)), axis=1))])
+
+
+def vertex_sensitivity(result, quantity, tol: float) -> np.ndarray:
+    """``|d quantity / d vertex|`` of every vertex: the 2-norm over the vertex's flat-sheet
+    coordinates of ``barhinge.sensitivity(result, quantity, "vertices")``.
+
+    Origami Simulator's normalised frame (centre and radius of the bounding sphere) follows
+    the extreme nodes, and `barhinge.sensitivity` does not differentiate it.  Here the frame
+    is held at the pattern's: the pattern is mapped into it (``(v - centre) x scale``, the
+    model frame of `barhinge.OrigamiSimulator.frame`), folded again without normalisation
+    (the same model, to the same tolerance) and differentiated there; a coordinate of the
+    model frame is ``scale`` times one of the pattern's, so the derivative is multiplied by
+    ``scale``.  Other presets have no such frame and are differentiated as they are.
+
+    Parameters
+    ----------
+    result : barhinge.Result
+        A certified stable equilibrium that knows its scene.
+    quantity
+        As `barhinge.sensitivity`'s.
+    tol : float
+        Relative residual of the fold in the held frame.
+
+    Returns
+    -------
+    ndarray, shape (n_vertices,)
+        In the quantity's unit per the pattern's length unit.
+
+    Raises
+    ------
+    barhinge.SensitivityError
+        ``"vertices"`` is not supported for the scene (panel meshes, the contact term, laws;
+        in the normalised frame prescribed displacements, which the held frame would
+        rescale), or the state is not a certified stable equilibrium.
+    """
+    import dataclasses
+
+    import barhinge as bh
+
+    scene = result.scene
+    stiffness = scene.stiffness
+    if isinstance(stiffness, bh.OrigamiSimulator) and stiffness.normalise:
+        if "contact" in scene.terms:
+            # as barhinge.sensitivities.rest_geometry, before a fold in the held frame (which would
+            # read the pattern-unit thickness in model units)
+            raise bh.SensitivityError(f"{scene.mesh.source}: wrt 'vertices' with the contact term (its "
+                                      "stiffness follows the median bar) is not written out, and the fold "
+                                      "needed it (layers within the sheet's thickness): fold less (--percent)")
+        if scene.displacements is not None:
+            raise bh.SensitivityError(f"{scene.mesh.source}: the held frame would rescale the prescribed "
+                                      "displacements; fold with OrigamiSimulator(normalise=False) to "
+                                      "differentiate by 'vertices'")
+        mesh = scene.mesh
+        dim = mesh.vertices.shape[1]
+        centre, scale = stiffness.frame(mesh.vertices_3d)
+        held = dataclasses.replace(scene, mesh=mesh.copy(vertices=(mesh.vertices - centre[:dim]) * scale),
+                                   stiffness=dataclasses.replace(stiffness, normalise=False))
+        d = bh.sensitivity(bh.fold(held, tol=tol), quantity, "vertices")["vertices"] * scale
+    else:
+        d = bh.sensitivity(result, quantity, "vertices")["vertices"]
+    return np.linalg.norm(d.reshape(len(d), -1), axis=1)
+
+
+def _write_page(path, result, norms, label: str, unit: str) -> None:
+    """The viewer page of the folded state alone, with the ``d_vertex`` colour map."""
+    from ..io.html import write_html
+    from ..result.frames import Frames
+
+    mesh = result.mesh
+    frames = Frames("percent", [result.percent], np.asarray(result.positions)[None], [result.percent],
+                    [result.certificate])
+    write_html(mesh, frames, path, os.path.basename(mesh.source) if mesh.source else "barhinge sensitivity",
+               f"{label} ({unit}), by the adjoint; {mesh.n_vertices} vertices at fold percent "
+               f"{100 * result.percent:g} %", maps={"d_vertex": (label, unit, norms[None])})
 
 
 def run(args) -> int:
@@ -68,6 +151,8 @@ def run(args) -> int:
         if not args.energy and edge not in set(creases.tolist()):
             raise bh.SceneError(f"{args.pattern}: edge {edge} is not a crease (M or V); creases "
                                 f"are {creases.min()}..{creases.max()} (not all of them)")
+        if args.html is not None and os.path.splitext(args.html)[1].lower() != ".html":
+            raise bh.SceneError(f"{args.html}: --html writes the viewer page; name it NAME.html")
     except BarhingeError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -100,4 +185,15 @@ def run(args) -> int:
     for e in order:
         print(f"    edge {e:<6d} {mesh.assignments[e]}  target {np.degrees(mesh.fold_angles[e]):8.2f} deg"
               f"  {d['fold_targets'][e]: .6e}")
+    if args.html is None:
+        return 0
+    try:
+        norms = vertex_sensitivity(result, quantity, args.tol)
+        label = "|d energy / d vertex|" if args.energy else f"|d fold angle of edge {edge} / d vertex|"
+        _write_page(args.html, result, norms, label, f"{unit}/{mesh.frame_unit}")
+    except BarhingeError as exc:
+        print(f"error: {args.html}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    print(f"{args.html} written: the folded sheet coloured by {label}, largest {norms.max():.6e} "
+          f"{unit}/{mesh.frame_unit} at vertex {int(np.argmax(norms))}")
     return 0
