@@ -35,6 +35,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+#: Largest ``|ln(c(L*) / c_shell)|`` a fit may leave (the least-squares residual): a fit that
+#: stops above it (the shell stiffer than rigid creases allow, L* driven to 0) is refused.
+MATCH_TOL = 1e-6
+
 
 @dataclass
 class Calibration:
@@ -113,6 +117,8 @@ def fit_crease_length_scale(scene, loads, *, levels=(1, 2, 4), tol: float = 1e-8
         creases, or a fit that did not converge).
     barhinge.SensitivityError
         A fold that is not a certified stable equilibrium.
+    barhinge.SolverDidNotConvergeError
+        Newton did not reach ``tol`` (below the strip's round-off floor, about 2e-9).
     """
     import scipy.optimize
 
@@ -146,7 +152,8 @@ def fit_crease_length_scale(scene, loads, *, levels=(1, 2, 4), tol: float = 1e-8
             res = bh.fold(dataclasses.replace(scene, stiffness=stiffness, loads=loads),
                           solver="newton", tol=tol)
             d = bh.sensitivity(res, "compliance", "crease_length_scale")["crease_length_scale"]
-            # the compliance in the model units of its derivative: minus the loads' potential
+            # minus the loads' potential, in model units like its derivative; PhysicalStiffness's
+            # model frame is the pattern's (identity), so this is force x length like c_shell
             folds[key] = (-float(res.energies["external"]), d, res)
         return folds[key]
 
@@ -159,7 +166,7 @@ def fit_crease_length_scale(scene, loads, *, levels=(1, 2, 4), tol: float = 1e-8
 
     s0 = np.log(paper.crease_length_scale)
     fit = scipy.optimize.least_squares(residual, [s0], jac=jacobian, method="lm", xtol=xtol)
-    if not fit.success or abs(fit.fun[0]) > 1e-6:
+    if not fit.success or abs(fit.fun[0]) > MATCH_TOL:
         raise SceneError(f"fit_crease_length_scale: least_squares found no L* that matches ({fit.message}; "
                          f"residual {fit.fun[0]:.3g}); a shell stiffer than rigid creases has none: "
                          f"c_shell = {c_shell:.6g}, c(L*_0) = {fold([s0])[0]:.6g}")
