@@ -118,7 +118,7 @@ def fit_crease_length_scale(scene, loads, *, levels=(1, 2, 4), tol: float = 1e-8
     barhinge.SensitivityError
         A fold that is not a certified stable equilibrium.
     barhinge.SolverDidNotConvergeError
-        Newton did not reach ``tol`` (below the strip's round-off floor, about 2e-9).
+        Newton did not reach ``tol`` (the hinged strip stagnates at 1.6e-9: its stiffness contrast).
     """
     import scipy.optimize
 
