@@ -177,16 +177,20 @@ DISCLOSURES = (
     disclosure(
         "refine (equilateral, simply supported, point load)", "n up to 256 for this one sweep",
         "with the common meshes n <= 128 the fitted order at the load node was 0.37, below the 0.7 "
-        "criterion; the sweep was then refined to n = 256 (order 0.74 over the three finest meshes), "
-        "the criterion left unchanged, and the split of the error into the plate's first-order part "
+        "criterion.  First, 5ba2d57 (2026-12-15), after a run had shown the error crossing zero, exempted this "
+        "case from the order claim in the full run too (config order_exempt; quick mode had it already), and "
+        "the first report (26131e1, the same day) passed 43 of 43 claims with it exempt; 8a05dfc (2026-12-19) "
+        "removed the exemption and the next report (6c8c925) FAILED the claim at 0.37; then cd9831f "
+        "(2026-12-19) refined the sweep to n = 256 (order 0.74 over the three finest meshes, PASS from 76f853c "
+        "on), the criterion left unchanged, and the split of the error into the plate's first-order part "
         "(far probe: order 0.92) and a local part of the singular load was measured and is reported",
         "order_equilateral_simply_supported_point passes on the refined sweep only; its order over "
         "n <= 128 is shown beside it (order_unrefined)"),
     disclosure(
         "PUBLISHED_SQUARE clamped point tolerance", "0.5 % of Timoshenko's 0.00560",
         "the reference was 0.005612 at 5e-4, a fourth digit taken from this package's own Argyris plate; "
-        "it was replaced by the printed three-digit value after the Argyris plate had given 0.005611 "
-        "(0.2 % above it)",
+        "it was replaced (ae65a7a, 2026-12-25) by the printed three-digit value after the Argyris plate had "
+        "given 0.005611 (0.2 % above it)",
         "argyris_clamped_point checks the FE plate against the literature at the digits it prints"),
 )
 

@@ -102,10 +102,11 @@ TIME_GOAL_S = 600.0
 DISCLOSURES = (
     disclosure(
         "time_limit (seconds per fold)", "40 s",
-        "20 s in the first version; 10 s (the certified count was the same at 10 and 15 s in two full "
-        "measurements, 232 and 231 of 300; committed reports at 10 s: 249, 257, 250 and 269 of 300 as the "
-        "code changed); 20 s (279 of 300, 93.0 %); 30 s (284 of 300, 94.7 %, below the 95 % goal); 40 s "
-        "(287 of 300, 95.7 %: two folds above the goal's 285)",
+        "20 s in the first version (9eb4f8a, 2026-12-19); 10 s (90e7313, 2026-12-19: the certified count was "
+        "the same at 10 and 15 s in two full measurements, 232 and 231 of 300; committed reports at 10 s: "
+        "249, 257, 250 and 269 of 300 as the code changed); 20 s (a2fb066, 2026-12-20: 279 of 300, 93.0 %); "
+        "30 s (2b7bfe1, 2026-12-20: 284 of 300, 94.7 %, below the 95 % goal); 40 s (1ed3624, 2026-12-20: "
+        "287 of 300, 95.7 %: two folds above the goal's 285)",
         "valid_fraction and valid_fraction_at_* were judged at each limit and the limit raised while they "
         "failed; study_time grows with it"),
 )

@@ -65,6 +65,7 @@ from pathlib import Path
 
 import numpy as np
 
+from studies.crosscheck.refinement import MIN_ORDER
 from studies.report import Claim, disclosure, fmt, new_figure, save_figure, write_report_md
 
 NAME = "cross_check"
@@ -116,10 +117,49 @@ DISCLOSURES = (
         "waterbomb shell levels", "4, 8, 16 subdivisions (the other patterns 2, 4, 8)",
         "on 2, 4, 8 the waterbomb's shell was pre-asymptotic (observed orders 0.52 and 0.41, Richardson "
         "errors 17 % and 8.4 %: waterbomb_*_shell_converged failed); the levels were raised to 4, 8, 16 "
-        "(orders 1.41 and 1.43, errors 2.0 % and 1.7 %), the 5 % tolerance unchanged",
+        "(orders 1.41 and 1.43, errors 2.0 % and 1.7 %), the 5 % tolerance unchanged.  The raise is 8f88243 "
+        "(2026-12-20), after the reports 76f853c and 9681100 had FAILED both claims on 2, 4, 8; 9a057c5 "
+        "(2026-12-20) restated the 2, 4, 8 figures for the equilibrium the default path now reaches",
         "waterbomb_stretch_x_shell_converged, waterbomb_bend_x_shell_converged and the waterbomb gaps"),
+    disclosure(
+        "the *_agrees claims and their band", "|k_bh / k_shell - 1| at most the shell's Richardson error plus "
+        "its load sensitivity (the sum, ASME V&V 20-2009)",
+        "added in c87e1d7 (2026-12-25) after every committed report since 76f853c (2026-12-19) had shown the "
+        "gaps, then limitations only, with the load sensitivities beside them; the band is the case's own "
+        "uncertainty, no tolerance was tuned, and the first report with the claims (9767212) passed 4 of the 8 "
+        "and failed 4 (04d873a the same).  Where the load sensitivity is large the claim can hardly fail: both "
+        "Kresling cases (sensitivity 25 %, band 29 % and 28 %) pass, the twist with a 24.6 % gap; the Miura "
+        "stretch-y case (sensitivity 105 %) fails by 3 % of its band",
+        "a pass of *_agrees where the band is wide says the check cannot resolve the gap, not that the model "
+        "agrees: read it with the load sensitivity in the report's table"),
+    disclosure(
+        "Richardson order floor (studies.crosscheck.refinement.MIN_ORDER)", f"{MIN_ORDER:g}",
+        "added in 92ec1bb (2026-12-19) after the all-hinged waterbomb's shell had extrapolated to a negative "
+        "compliance; below it the study's error estimate is the last difference |c3 - c2| / |c3|, which "
+        "understates a slowly converging sequence's error, so a shell_converged claim could pass on it.  Since "
+        "this disclosure the shell_converged claims fail where the observed order is below the floor (or not "
+        "defined); no committed report had a case there (every order of 04d873a is 1.41 or more)",
+        "*_shell_converged, and through them every gap's and *_agrees' reference"),
 )
 
+
+
+def _shell_converged(key: str, pattern: str, c: dict, tolerance: float) -> Claim:
+    """The verification claim that a case's shell compliance is converged (``c``: the case's result).
+
+    Without a reliable observed order (below `MIN_ORDER` or not defined) the error
+    estimate is the last difference, which understates a slowly converging
+    sequence's error: the claim then fails instead of passing on that estimate.
+    """
+    text = (f"{pattern}, {c['name']}: the shell's compliance is converged (Richardson estimate of the finest "
+            f"level's error, observed order {fmt(c['observed_order'])}) within tolerance, so the gap above is "
+            "the bar-and-hinge model's and not the reference's")
+    order = c["observed_order"]
+    if order is not None and order >= MIN_ORDER:
+        return Claim.at_most(f"{key}_shell_converged", c["shell_error"], tolerance, kind="verification", text=text)
+    return Claim.holds(f"{key}_shell_converged", c["shell_error"], False, kind="verification",
+                       text=text + f"; fails: the observed order is below {fmt(MIN_ORDER)} or not defined, where "
+                                   "the error estimate (the last difference) understates the error")
 
 # ------------------------------------------------------------------ scenes
 def _scene(spec, material):
@@ -255,11 +295,7 @@ def run(config: dict, map_points) -> dict:
                      f"reference's uncertainty: |k_bh / k_shell - 1| (value) at most the shell's Richardson error "
                      f"{fmt(c['shell_error'])} plus its load sensitivity {fmt(c['load_sensitivity'])} "
                      "(ASME V&V 20-2009)")
-            conv = Claim.at_most(
-                f"{key}_shell_converged", c["shell_error"], tol["shell_converged"], kind="verification",
-                text=f"{r['name']}, {c['name']}: the shell's compliance is converged (Richardson estimate of the "
-                     f"finest level's error, observed order {fmt(c['observed_order'])}) within tolerance, so the "
-                     "gap above is the bar-and-hinge model's and not the reference's")
+            conv = _shell_converged(key, r["name"], c, tol["shell_converged"])
             if quick:
                 why = ("the quick shell levels (1, 2, 4 subdivisions of the pattern's own triangles) are too "
                        "coarse for the 5 % tolerance")

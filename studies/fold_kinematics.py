@@ -93,6 +93,20 @@ QUICK_CONFIG = {
     "ratios": [10.0, 100.0, 1e3, 1e4],
 }
 
+#: The slope claims' rule, chosen after a run had shown the softer ratios pre-asymptotic
+#: (rendered in the report with the Newton relaxation above).
+SLOPE_DISCLOSURE = disclosure(
+    "relation_slope / cell_slope rule", "observed rate between the two stiffest ratios, |rate + 1| <= 0.05",
+    "the first version (481dbd0, 2026-12-15) judged the least-squares slope over every R >= "
+    "slope_fit_min_ratio (10) within 0.2 of -1; 43c53a5 (the same day, before the first committed report) "
+    "changed the claims to the rate between the two stiffest ratios after a run had shown the cell error "
+    "of the flattest states rising from R = 10 to 100, and tightened slope_atol to 0.05.  The fitted "
+    "slopes are still reported: in the committed report (04d873a) the worst fitted cell slope is -0.733 "
+    "(Miura alpha = 30, a = 2, b = 1), which the first rule would have FAILED (|-0.733 + 1| > 0.2); the "
+    "worst relation slope -0.937 would have passed it",
+    "relation_slope and cell_slope test the asymptotic 1/R rate only; over the whole range of ratios the "
+    "cell error falls more slowly than 1/R, as the fitted-slope column of the report shows")
+
 
 def points(config: dict) -> list[dict]:
     """Every (structure, fold percent, stiffness ratio) combination."""
@@ -333,10 +347,12 @@ def run(config: dict, map_points) -> dict:
             "Newton tolerance relaxed per fold (_newton)", f"stated tol {config['tol']:g}, relaxed by 10x up "
             "to three times where Newton stops short of it",
             "the relaxation was added after Newton stagnated at the round-off floor of high stiffness "
-            f"contrast; in this run {len(rows) - n_stated} of {len(rows)} folds met only a relaxed tolerance "
+            "contrast (in the first version, 481dbd0, and widened to any stop short of the tolerance by "
+            "576bee0, both 2026-12-15, before the first committed report); in this run"
+            f" {len(rows) - n_stated} of {len(rows)} folds met only a relaxed tolerance "
             "(ratio|tolerance: count) " + (", ".join(f"{k}: {v}" for k, v in relaxed.items()) or "none"),
             "the stiffest-ratio claims are measured on these states; converged_at_stated_tol counts the "
-            "relaxed folds as not converged, so the relaxation cannot make it pass")],
+            "relaxed folds as not converged, so the relaxation cannot make it pass"), SLOPE_DISCLOSURE],
         "claims": [
             Claim.robustness("converged_at_stated_tol",
                              {"converged": n_stated, "converged_relaxed": n_conv - n_stated,

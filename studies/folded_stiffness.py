@@ -411,7 +411,8 @@ def run(config: dict, map_points) -> dict:
                 "V-strip reference", "the shell's Richardson extrapolation from its three finest meshes",
                 "the claims compared the bar-and-hinge strip with the shell on the finest mesh (shell 117.9, "
                 "146.9, 159.0, 162.0 over the four meshes: not converged); the extrapolation and its error claim "
-                "replaced that after the comparison had passed, with the 3 % tolerance unchanged",
+                "replaced that (c87e1d7, 2026-12-25) after the comparison had passed, with the 3 % tolerance "
+                "unchanged",
                 "v_gap_finest, v_welded_gap_finest")],
             "claims": claims}
 

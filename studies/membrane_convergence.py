@@ -53,7 +53,7 @@ import numpy as np
 from studies.flat_sheet.membrane_lattice import affine_lattice_stiffness, moduli_of
 from studies.flat_sheet.membrane_report import report  # noqa: F401 (the study's report entry point)
 from studies.flat_sheet.strain_fields import field_errors, node_mean, triangle_areas, triangle_strains
-from studies.report import Claim, fmt, loglog_slope
+from studies.report import Claim, disclosure, fmt, loglog_slope
 
 NAME = "membrane_convergence"
 TITLE = "Membrane convergence: bar-and-hinge sheets against plane-stress FE (moduli, hole in a strip)"
@@ -119,6 +119,34 @@ QUICK_CONFIG = {
     },
     "resolves_hole": False,
 }
+
+#: Settings of this study chosen after a run had shown their outcome (rendered in the report).
+#: The values are the committed reports' (git history of reports/membrane_convergence/result.json).
+DISCLOSURES = (
+    disclosure(
+        "hole claims kt_bar_*, strain_order_* and the lattices' continuum_gap_*",
+        "limitations (a measured figure, no pass/fail) since 8ab4fba (2026-12-19)",
+        "judged claims in the first reports (5e35e59 and 8a47959, 2026-12-15, 19 of 22 claims held): kt_bar_* "
+        "asked for the bar model's hole-edge K_t within 5 % of the fine FE K_t at both of the two finest levels "
+        "(kt_rtol 0.05) and FAILED (graded 3.891, uniform 3.384 against 3.152); strain_order_* asked for the "
+        "L2 strain rate of P1 FE on the same meshes less 0.2 (strain_order_slack) and FAILED on the uniform "
+        "series (0.556 against 0.715; graded passed, 0.507 against 0.409); continuum_gap_* asked for a gap of "
+        "at least 5 % (gap_min, passed: 0.333, 0.073).  8ab4fba, after those reports, made all six limitations "
+        "and dropped the three tolerances, so the study went from FAIL to PASS with no change in the numbers "
+        "(the same values in every later report).  Before the first committed report, 421efc8 (2026-12-15) had "
+        "already added a finer level to both hole series (h at the hole 0.005 uniform, 0.0025 graded), judged "
+        "K_t over the two finest levels and replaced a fixed strain-order minimum 0.5 by the P1 rate less 0.2; "
+        "no committed result shows what the earlier rule gave",
+        "the study's verdict no longer depends on the bar model's K_t or strain rate at the hole: those are the "
+        "measured gaps, shown as limitations with their figures; strain_l2_* (10 % on the finest mesh) and "
+        "kt_p1_* (2 %, P1 FE, not the bar model) are the hole's judged claims"),
+    disclosure(
+        "oracle_union_jack reference and tolerance", "the Cauchy-Born sum written in the study, to 1e-9",
+        "until 8ab4fba (2026-12-19) the union-jack lattice was checked against E/Et = 1.108, nu = 0.261 "
+        "(three printed digits) to 5e-4; the reports had shown 2.04e-4 (pass); the check was replaced by an "
+        "exact one (1e-9), a tighter test, after that result",
+        "oracle_union_jack and oracle_right"),
+)
 
 
 # --------------------------------------------------------------------------- meshes
@@ -467,6 +495,7 @@ def run(config: dict, map_points) -> dict:
         "fe_moduli": fe,
         "summary": summary,
         "hole": _hole(config, map_points, claims),
+        "disclosures": list(DISCLOSURES),
         "claims": claims,
     }
 

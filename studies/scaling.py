@@ -55,7 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from studies import provenance
-from studies.report import Claim, fmt, loglog_slope, new_figure, save_figure, write_report_md
+from studies.report import Claim, disclosure, fmt, loglog_slope, new_figure, save_figure, write_report_md
 from barhinge.examples import PATTERNS
 from studies.data import data_dir
 
@@ -147,6 +147,22 @@ QUICK_UNDECIDABLE = {
     **{f"fold_{k}": "the quick gmsh sheet has 2,000 nodes, not the 10k of the goal"
        for k in ("serial_ns", "threads_ns", "check_share", "build_steps")},
 }
+
+#: Settings of this study chosen after a run had shown their outcome (rendered in the report).
+DISCLOSURES = (
+    disclosure(
+        "which step cost the 150 ns/node-step goal at 10k nodes judges",
+        "the serial and the threaded cost, each its own timing claim (step_cost_10k_serial, "
+        "step_cost_10k_threads) since ae65a7a (2026-12-25)",
+        "the first version (728ed85, 2026-12-15) judged the serial cost; 28bc83d (the same day), in the commit "
+        "of the first report, judged the best of serial and 2 threads instead, and that report shows why: "
+        "236.5 ns serial (a FAIL under the first rule), 132.8 ns threaded, PASS 5 of 5; 16d5f33 (2026-12-19) "
+        "judged the threaded cost alone and showed the serial one as a limitation (6c8c925: threads 185.1 ns "
+        "FAIL, serial 318.0 ns not judged); ae65a7a judged both again on repeated runs (04d873a: median "
+        "threads 165.2 ns, serial 313.1 ns, both FAIL)",
+        "step_cost_10k_serial is judged as the first version did; between 28bc83d and ae65a7a the serial "
+        "cost, the default, was above the goal in every report and no claim failed on it"),
+)
 
 
 # --------------------------------------------------------- child process
@@ -391,6 +407,7 @@ def run(config: dict, map_points) -> dict:
     claims += [threads, serial] if reach else [threads.not_checked(no_10k), serial.not_checked(no_10k)]
     claims += _fold_claims(config, through)
     return {"baseline_rss_mb": base, "steps": steps, "converge": conv, "peers": peers, "through_fold": through,
+            "disclosures": list(DISCLOSURES),
             "time_exponents": exponents, "memory_exponents": mem_exponents, "step_exponent": step_exponent,
             "step_cost_10k_ns": float(np.median(cost_10k)), "step_cost_10k_ns_threads": float(np.median(cost_10k_threads)),
             "step_cost_10k_ns_runs": cost_10k, "step_cost_10k_ns_threads_runs": cost_10k_threads, "claims": claims}

@@ -141,7 +141,8 @@ QUICK_UNDECIDABLE = {
 DISCLOSURES = (
     disclosure("relax tolerance", "1e-12 (relative residual)",
                "at 1e-10 relaxation's fold-angle error on the flapping bird stayed at 7e-9 rad, above the "
-               "1e-9 threshold; the tolerance was tightened to 1e-12",
+               "1e-9 threshold; the tolerance was tightened to 1e-12 (c5138ca, 2026-12-15, after the first "
+               "report a303e60)",
                "the times of relax to 1e-9 rad and relax_reaches_1e-6 are measured at 1e-12"),
     disclosure("explicit (tuned) dt factor and damping", "2.0 and 0.2",
                "chosen once from a grid (dt factor 0.6-2.0, damping 0.2-0.9) by the time to converge on a "
@@ -149,10 +150,11 @@ DISCLOSURES = (
                "tuned_explicit_faster; the preset is not re-tuned per scene"),
     disclosure("reference confirmation and the dropped multistable scene",
                "Newton reference accepted where an explicit run converges within 1e-9 rad of it",
-               "added after the report had compared every solver with Newton's equilibrium and Huffman's "
-               "waterbomb showed explicit and relax runs settled 0.548 rad away (relax_reaches_1e-6 failed "
-               "there); the scene is now dropped from the claims, with the explicit run's distance as the "
-               "reason, instead of counted against relax",
+               "added (3987eb7, 2026-12-25) after the report had compared every solver with Newton's "
+               "equilibrium and Huffman's waterbomb showed explicit and relax runs settled 0.548 rad away "
+               "(relax_reaches_1e-6 failed there in every report from a303e60 to c72f4a3); the scene is now "
+               "dropped from the claims, with the explicit run's distance as the reason, instead of counted "
+               "against relax",
                "newton_reaches_1e-9, relax_reaches_1e-6 and the timing claims are judged on confirmed "
                "scenes only"),
 )

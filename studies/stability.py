@@ -598,7 +598,9 @@ def run(config: dict, map_points) -> dict:
                if r.get("tol") is not None and r["tol"] > 1e-10]
     disclosures = [disclosure(
         "Newton tolerance of the stiffness_ratio case", "1e-10, relaxed by 10x up to four times on a stop "
-        "short of it", "the relaxation was added after Newton stopped at the round-off floor of high "
+        "short of it", "the relaxation was added (in the first version, 67367fe, and widened to any stop short "
+        "of the tolerance by 576bee0, both 2026-12-15, before the first committed report) after Newton "
+        "stopped at the round-off floor of high "
         f"stiffness contrast; in this run {len(relaxed)} Newton run(s) met only a relaxed tolerance"
         + (f" ({'; '.join(relaxed)})" if relaxed else ""),
         "case_stiffness_ratio and equilibrium_reached count these runs as converged")]
