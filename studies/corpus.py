@@ -109,6 +109,18 @@ DISCLOSURES = (
         "287 of 300, 95.7 %: two folds above the goal's 285)",
         "valid_fraction and valid_fraction_at_* were judged at each limit and the limit raised while they "
         "failed; study_time grows with it"),
+    disclosure(
+        "share of the time limit the default path's first attempt may spend (barhinge.solvers.auto.FIRST_SHARE)",
+        "1/3 (Newton's continuation 13.3 s of the 40 s, relaxation + Newton the rest)",
+        "no share at first (the first attempt could spend the whole limit); 1/2 in f846411 (2026-12-20) after "
+        "corpus folds of 1,000 to 3,000-node sheets had spent the whole limit in Newton's continuation where "
+        "relaxation + Newton converges in 1 to 9 s (helloworld 100 %, BoxPleatSkipOneWave 50 to 100 %, HexTri "
+        "75 %, polygami 100 %; with the 20 s limit the next report, a6793ad, certified 279 of 300); 1/3 in "
+        "2b7bfe1 (2026-12-20, with the 30 s limit), measured on the folds that had failed: relaxation + Newton "
+        "then certified origamisimulator.svg at 75 and 100 %, polygami.svg at 75 %, Tri-Wing_Boomerang_Tiling "
+        "and BoxPleatTessellation at 75 %",
+        "a solver setting, not the study's, but tuned on this study's failed folds: valid_fraction and "
+        "valid_fraction_at_* depend on it as on the time limit"),
 )
 
 CONFIG = {
