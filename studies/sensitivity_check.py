@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-from studies.report import Claim, fmt, new_figure, save_figure, write_report_md
+from studies.report import Claim, disclosure, fmt, new_figure, save_figure, write_report_md
 
 NAME = "sensitivity_check"
 TITLE = "Sensitivity check: adjoint derivatives against finite differences of refolds"
@@ -90,11 +90,34 @@ CONFIG = {
                       "brochurefold": ["percent", 0.05]},
     "quantities_per_case": None,
     "order_floor": 1e-6,
-    "wall_goal_s": 180.0,
 }
 #: Quick: one direction per vector parameter and the first quantity of each case (every
 #: parameter kind still checked).
-QUICK_CONFIG = {**CONFIG, "directions": 1, "quantities_per_case": 1, "wall_goal_s": 30.0}
+QUICK_CONFIG = {**CONFIG, "directions": 1, "quantities_per_case": 1}
+
+#: Settings chosen after a run had shown its outcome (`studies.report.disclosure`).
+DISCLOSURES = (
+    disclosure(
+        "finite-difference steps (_STEP) and the waterbomb's loads",
+        "1e-2 relative; 5e-2 rad for fold targets, 5e-3 for vertices; waterbomb loads 100x the first",
+        "before the study's first commit (2682ed7, 2026-12-25), after its first quick and full runs: steps "
+        "1e-3 relative (1e-4 for vertices) left most step differences at the refolds' round-off (the order "
+        "unmeasurable for fold targets and vertices), and under the smaller loads the waterbomb's refolds "
+        "stagnated at a relative residual of 3e-12; the adjoint's error was below 1e-8 in those runs too",
+        "step_study_order is measurable on more directions; adjoint_vs_refold did not depend on it"),
+    disclosure(
+        "order_floor (step differences below it are left out of the step study's order)", "1e-6",
+        "fixed after the first quick run, before the first commit (2682ed7)",
+        "step_study_order is judged over the directions above it; those below are counted in the report"),
+    disclosure(
+        "the CPU-time claim (cpu_time)", "no claim; the CPU seconds are reported as a figure",
+        "goal 180 s (full) / 30 s (quick) in 2682ed7; a cold-cache quick run then took 39 s of CPU, 34 s of "
+        "it Numba compiling, and 94449a6 (2026-12-25) added an untimed warm-up per point so that the "
+        "figure excludes compilation; the full report of 04d873a measured 5.76 s against 180 s, a claim "
+        "that could hardly fail; it was removed (the issue's cost goal, the gradient against one Newton "
+        "iteration, is measured in benchmarks/sensitivity_cost.py)",
+        "none of the remaining claims depends on timing"),
+)
 
 
 # ------------------------------------------------------------------ scenes
@@ -298,6 +321,7 @@ def run(config: dict, map_points) -> dict:
     cpu = sum(r["cpu_s"] for r in rows) + sum(c["cpu_s"] for c in changes)
     return {
         "rows": rows, "changes": changes, "error_per_kind": kinds, "cpu_s": cpu,
+        "disclosures": list(DISCLOSURES),
         "orders_used": len(orders), "orders_at_floor": floor,
         "claims": [
             Claim.at_most("adjoint_vs_refold", kinds[worst_kind], config["rtol"], kind="verification",
@@ -315,9 +339,6 @@ def run(config: dict, map_points) -> dict:
                          text="the first-order prediction q + (dq/dp) Delta of a finite change misses the "
                               "refolded value by O(Delta^2) (observed order between Delta and Delta/2, worst "
                               "quantity)"),
-            Claim.at_most("cpu_time", cpu, config["wall_goal_s"], kind="performance",
-                          text="CPU seconds of the whole configuration (sum over points, one core; "
-                               "Numba's one-time compilation excluded by an untimed warm-up per point)"),
         ],
     }
 
@@ -372,13 +393,6 @@ def report(doc: dict, out_dir: Path) -> None:
         f"{r['orders_at_floor']} below the cut (step difference <= {fmt(doc['config']['order_floor'])} of "
         "the derivative: the quantity's third derivative in the parameter is small there, so the "
         "truncation error sinks into the refolds' round-off and its order is not measurable).\n\n"
-        "Settings chosen after seeing a result: the steps were raised from 1e-3 relative (1e-4 for "
-        "vertices) to 1e-2 relative, 5e-2 rad for fold targets and 5e-3 for vertices, and the "
-        "waterbomb's loads 100x, after the first quick and full runs: at the smaller steps most step "
-        "differences lay at the refolds' round-off (the order unmeasurable for fold targets and "
-        "vertices), and the waterbomb's refolds stagnated at a relative residual of 3e-12 under the "
-        "smaller loads.  The adjoint's error was below 1e-8 in those runs too.  The order cut (1e-6) "
-        "was fixed after the first quick run.\n\n"
         "## First-order prediction of a finite change\n\n"
         "Delta is a stated fraction of the parameter's value (config finite_change).  A relative miss "
         "near or above 1 means the change is past the quantity's linear range (a displacement held in "

@@ -34,15 +34,16 @@ def test_registered_last():
 
 def test_quick_run_passes_with_verification_claims(doc):
     claims = {c["name"]: c for c in doc["claims"]}
-    assert set(claims) == {"adjoint_vs_refold", "step_study_order", "first_order_remainder_order",
-                           "cpu_time"}
+    assert set(claims) == {"adjoint_vs_refold", "step_study_order", "first_order_remainder_order"}
     assert all(c["verdict"] == "pass" for c in claims.values()), [c for c in claims.values() if not c["passed"]]
     # adjoint and refold share the model's energy: verification, not validation (module doc)
     assert {claims[n]["kind"] for n in ("adjoint_vs_refold", "step_study_order",
                                         "first_order_remainder_order")} == {"verification"}
-    assert claims["cpu_time"]["kind"] == "performance" and claims["cpu_time"]["upper"] == 30.0
+    # the CPU seconds are a figure, not a claim (it could hardly fail: disclosed)
+    assert doc["result"]["cpu_s"] > 0 and any("cpu_time" in d["setting"] for d in doc["result"]["disclosures"])
     assert (doc["_out"] / "step_study.png").exists()
-    assert "| parameter kind |" in (doc["_out"] / "report.md").read_text()
+    text = (doc["_out"] / "report.md").read_text()
+    assert "| parameter kind |" in text and "## Settings chosen after seeing a result" in text
 
 
 def test_every_parameter_kind_is_checked(doc):
