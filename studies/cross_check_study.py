@@ -10,19 +10,23 @@ fold-hinge stiffness per length ``D / L*``:
 
 * **Miura sheet** (``barhinge.pattern.generators.miura``, folded to 50 %): in-plane
   stretch along each pattern axis, three-point bending along each.
-* **Waterbomb tessellation** (``waterbomb.svg``, folded to 30 %): in-plane
+* **Waterbomb tessellation** (``waterbomb.svg``, folded to 20 %): in-plane
   compression along x (the sheet's natural mode: the waterbombs close) and
-  three-point bending.  Every edge of its triangles is a crease, and its
+  three-point bending.  20 %, not more: the equilibrium of the contact-free
+  model both models share crosses itself from about 25 % (153 pairs of
+  disjoint triangles at 25 %, 369 at 30 %), a shape no sheet takes.  Every
+  edge of its triangles is a crease, and its
   triangles are small against the sheet's thickness (median edge 6.4 t,
   t = 1 % of the sheet): the shell's compliance is pre-asymptotic up to 8
   subdivisions, so the waterbomb runs on levels 4, 8, 16.  Measured
   (observed order of the shell's compliance and Richardson error of the
-  finest level, per consecutive triple of levels), on the equilibrium the
-  default path reaches since Newton's loose intermediate stages (cd26b44):
-  stretch-x 0.52 and 17 % on (2, 4, 8), 1.41 and 2.0 % on (4, 8, 16);
-  bend-x 0.41 and 8.4 %, 1.43 and 1.7 %.  On the equilibrium reached
-  before it: stretch-x 0.05, 1.41, 1.74 on (2, 4, 8), (4, 8, 16), (8, 16,
-  32); bend-x 0.37, 1.42, 1.74.  Not the hinges where creases meet: with the creases welded
+  finest level, per consecutive triple of levels) at 20 %: stretch-x 0.85
+  and 7.6 % on (2, 4, 8), 1.53 and 1.2 % on (4, 8, 16); bend-x 0.12 and
+  3.5 %, 1.29 and 1.0 %.  At 30 % (the fold used before): stretch-x 0.52 and
+  17 % on (2, 4, 8), 1.41 and 2.0 % on (4, 8, 16); bend-x 0.41 and 8.4 %,
+  1.43 and 1.7 %; on the equilibrium reached before cd26b44: stretch-x 0.05,
+  1.41, 1.74 on (2, 4, 8), (4, 8, 16), (8, 16, 32); bend-x 0.37, 1.42, 1.74.
+  Not the hinges where creases meet: with the creases welded
   (hinge stiffness x 1e4) the sequence is the same (orders 1.65 and 1.69
   on 4, 8, 16); not a vertex singularity: the strain energy of the facets
   touching a pattern vertex falls about 3-fold per level; a thinner shell
@@ -85,7 +89,7 @@ CONFIG = {
     "patterns": [
         {"name": "miura", "kind": "miura", "cells": 4, "alpha_deg": 60.0, "percent": 0.5, "crease_scale": 1.0,
          "cases": [["stretch-x", 1e-3], ["stretch-y", 1e-3], ["bend-x", 1e-4], ["bend-y", 1e-4]]},
-        {"name": "waterbomb", "kind": "svg", "file": "Tessellations/waterbomb.svg", "percent": 0.3,
+        {"name": "waterbomb", "kind": "svg", "file": "Tessellations/waterbomb.svg", "percent": 0.2,
          "crease_scale": 0.1, "thickness": 0.01, "levels": [4, 8, 16],
          "cases": [["stretch-x", -1e-3], ["bend-x", 1e-4]]},
         {"name": "kresling", "kind": "kresling", "n": 6, "layers": 2, "crease_scale": 1.0,
@@ -113,6 +117,15 @@ QUICK_CONFIG = {
 
 #: Settings of this study chosen after a run had shown their outcome (rendered in the report).
 DISCLOSURES = (
+    disclosure(
+        "waterbomb fold percent", "20 %",
+        "30 % from the study's first version; the reports of 9767212 and 04d873a (2026-12-25, after the "
+        "fold status learnt to say so) showed the 30 % equilibrium of the contact-free model crossing "
+        "itself (369 pairs of disjoint triangles; waterbomb_folds FAILED) and the gaps k_bh / k_shell - 1 "
+        "measured about that shape (stretch-x +1.01, bend-x +0.81); at 25 % it still crosses (153 pairs), at "
+        "20 % it is a valid fold (0 pairs), so the comparison moved there (2026-12-25; measured before the "
+        "move: stretch-x +0.68, bend-x +0.78 on levels 4, 8, 16, shell errors 1.2 % and 1.0 %)",
+        "waterbomb_folds and every waterbomb claim (the gaps, the agreement bands, the shell's convergence)"),
     disclosure(
         "waterbomb shell levels", "4, 8, 16 subdivisions (the other patterns 2, 4, 8)",
         "on 2, 4, 8 the waterbomb's shell was pre-asymptotic (observed orders 0.52 and 0.41, Richardson "
