@@ -78,6 +78,33 @@ def test_gradient_and_hessian_match_finite_differences():
     assert np.array_equal(H, H.T)
 
 
+def test_directional_strain_contracts_the_gradient_and_matches_finite_differences():
+    """`directional`: E of each triangle, its derivative along lam against central differences,
+    and lam . grad W = A0 h [lambda' tr(E) tr(dE) + 2 mu E : dE] (what the sensitivities use)."""
+    x0, tri = distorted_mesh(4, seed=5)
+    args = term(x0, tri)
+    rng = np.random.default_rng(6)
+    x = x0 + rng.normal(0.0, 0.05, x0.shape)
+    lam = rng.normal(0.0, 1.0, x0.shape)
+    strain, dstrain = np.zeros((len(tri), 3)), np.zeros((len(tri), 3))
+    mem.directional(x, tri, args[1], lam, strain, dstrain)
+
+    def green(y):
+        f = np.einsum("tik,tia->tka", y[tri], args[1])
+        e = 0.5 * (np.einsum("tka,tkb->tab", f, f) - np.eye(2))
+        return np.stack([e[:, 0, 0], e[:, 1, 1], e[:, 0, 1]], axis=1)
+
+    h = 1e-6
+    np.testing.assert_allclose(strain, green(x), atol=1e-14)
+    fd = (green(x + h * lam) - green(x - h * lam)) / (2 * h)
+    assert np.abs(dstrain - fd).max() < 1e-8 * np.abs(dstrain).max()
+    _, _, ah, lm, mu = args
+    tr, dtr = strain[:, :2].sum(axis=1), dstrain[:, :2].sum(axis=1)
+    ee = strain[:, 0] * dstrain[:, 0] + strain[:, 1] * dstrain[:, 1] + 2 * strain[:, 2] * dstrain[:, 2]
+    contracted = np.sum(ah * (lm * tr * dtr + 2 * mu * ee))
+    assert contracted == pytest.approx(np.sum(gradient(x, args) * lam), rel=1e-12)
+
+
 def test_rigid_motion_changes_neither_energy_nor_the_size_of_the_forces():
     x0, tri = distorted_mesh(4, seed=3)
     args = term(x0, tri)

@@ -91,6 +91,30 @@ def test_gradient_and_hessian_match_finite_differences(boundary):
     assert np.array_equal(H, H.T)
 
 
+def test_directional_curvature_contracts_the_gradient_and_matches_finite_differences():
+    """`directional`: G lam of each element against central differences of the curvatures (1),
+    and lam . grad W = A0 (G lam)^T C' (k - k0) (eq. 5, what the sensitivities use)."""
+    x0, tri = distorted_mesh(5, seed=3)
+    _, args = patches(x0, tri)
+    stencil, coef, const, moduli, area, k0 = args
+    rng = np.random.default_rng(4)
+    x = x0 + rng.normal(0.0, 0.05, x0.shape)
+    lam = rng.normal(0.0, 1.0, x0.shape)
+    gk = np.zeros((len(area), 3))
+    pl.directional(x, stencil, coef, const, area, lam, gk)
+
+    def curvatures(y):
+        out = np.zeros((len(area), 3))
+        pl.curvatures(y, stencil, coef, const, area, out)
+        return out
+
+    h = 1e-6
+    fd = (curvatures(x + h * lam) - curvatures(x - h * lam)) / (2 * h)
+    assert np.abs(gk - fd).max() < 1e-7 * np.abs(gk).max()
+    contracted = np.einsum("t,tj,tjl,tl->", area, gk, moduli, curvatures(x) - k0)
+    assert contracted == pytest.approx(np.sum(gradient(x, args) * lam), rel=1e-12)
+
+
 def test_rigid_motion_changes_neither_energy_nor_the_size_of_the_forces():
     x0, tri = distorted_mesh(5, seed=3)
     _, args = patches(x0, tri)

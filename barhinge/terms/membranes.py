@@ -181,6 +181,46 @@ def hessian(x, faces, shape, ah, lam, mu, rows, cols, vals):
     hessian_values(x, faces, shape, ah, lam, mu, vals)
 
 
+@njit(cache=True)
+def directional(x, faces, shape, lam, strain, dstrain):
+    """The strain of every triangle and its derivative along ``lam`` (what a parameter
+    derivative needs, `barhinge.sensitivities`).
+
+    With ``dF = sum_i lam_i N_i^T`` the derivative of E along ``lam`` is
+    ``dE = sym(F^T dF)``, so ``lam . dW/dx = A0 h [lambda' tr(E) tr(dE) + 2 mu E : dE]``
+    (the gradient (2) contracted: linear in lambda' and mu).
+
+    Parameters
+    ----------
+    x : ndarray (n, 3)
+        Positions (length).
+    faces : ndarray of int (nt, 3)
+    shape : ndarray (nt, 3, 2)
+        ``N_i`` (1 / length, `rest_shape`).
+    lam : ndarray (n, 3)
+        The direction (any unit: ``dstrain`` is linear in it).
+    strain, dstrain : ndarray (nt, 3)
+        Written: ``(E_11, E_22, E_12)`` (dimensionless) and ``(dE_11, dE_22, dE_12)``
+        (1 / length times the unit of ``lam``).
+    """
+    for t in range(faces.shape[0]):
+        f, e = _strain(x, faces, shape, t)
+        df = np.zeros((3, 2))
+        for i in range(3):
+            v = faces[t, i]
+            for k in range(3):
+                df[k, 0] += lam[v, k] * shape[t, i, 0]
+                df[k, 1] += lam[v, k] * shape[t, i, 1]
+        strain[t, 0], strain[t, 1], strain[t, 2] = e[0, 0], e[1, 1], e[0, 1]
+        # dE_ab = (F_a . dF_b + dF_a . F_b) / 2, F_a the a-th column of F
+        d00 = d11 = d01 = 0.0
+        for k in range(3):
+            d00 += f[k, 0] * df[k, 0]
+            d11 += f[k, 1] * df[k, 1]
+            d01 += 0.5 * (f[k, 0] * df[k, 1] + df[k, 0] * f[k, 1])
+        dstrain[t, 0], dstrain[t, 1], dstrain[t, 2] = d00, d11, d01
+
+
 def plane_stress_lame(E: float, nu: float) -> tuple[float, float]:
     """``(lambda', mu) = (E nu / (1 - nu^2), E / (2 (1 + nu)))`` (force / length^2), eq. (1)."""
     return E * nu / (1.0 - nu * nu), E / (2.0 * (1.0 + nu))

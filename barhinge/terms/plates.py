@@ -460,6 +460,36 @@ def gradient(x, stencil, coef, const, moduli, area, k0, grad):
                 grad[v, k] += m[0] * g[0, 3 * s + k] + m[1] * g[1, 3 * s + k] + m[2] * g[2, 3 * s + k]
 
 
+@njit(cache=True)
+def directional(x, stencil, coef, const, area, lam, out):
+    """``dk_j/dx . lam`` (eq. (3) contracted, ``G lam``) of every element (what a parameter
+    derivative needs, `barhinge.sensitivities`): with ``m = A0 C' (k - k0)`` linear in C',
+    ``lam . grad W = A0 (G lam)^T C' (k - k0)`` (eq. (5)).
+
+    Parameters
+    ----------
+    x : ndarray (n, 3)
+        Positions (length).
+    stencil, coef, const, area
+        The plate arrays (module doc).
+    lam : ndarray (n, 3)
+        The direction.
+    out : ndarray (nt, 3)
+        Written: the derivative of ``(k_11, k_22, k_12)`` along ``lam`` (1 / length^2
+        times the unit of ``lam``).
+    """
+    for t in range(stencil.shape[0]):
+        p, q, w, xs = _frame(x, stencil, coef, const, t)
+        g = _curvature_gradients(p, q, w, xs, coef, area, t)
+        for j in range(3):
+            v = 0.0
+            for s in range(stencil.shape[1]):
+                node = stencil[t, s]
+                for k in range(3):
+                    v += g[j, 3 * s + k] * lam[node, k]
+            out[t, j] = v
+
+
 @njit(cache=True, inline="always")
 def _cross_matrix(v, sign, out):
     """``out = sign [v]x`` (3, 3)."""
