@@ -39,7 +39,7 @@ from .quantities import resolve
 
 #: The terms whose mixed derivatives `barhinge.sensitivities.elements` writes out; a scene
 #: naming another (a term added later) is refused rather than differentiated without it.
-TERMS = ("bars", "fold_hinges", "facet_hinges", "faces", "contact")
+TERMS = ("bars", "fold_hinges", "facet_hinges", "faces", "contact", "membranes", "panel_bending")
 #: A state whose residual on its free components exceeds this many times its certificate's
 #: tolerance is not the result's equilibrium in the scene given (a different scene).
 RESIDUAL_SLACK = 100.0

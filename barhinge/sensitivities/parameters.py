@@ -28,6 +28,21 @@ out here for every ``wrt`` name:
     ``kappa = c k_med dhat^2 / (2 dmin dhat + dhat^2)^2`` (`barhinge.contact.barrier.kappa_for`)
     is proportional to the median bar stiffness, which each of these scales uniformly,
     so ``dkappa/dp = kappa dln(k_bar)/dp``.
+
+    With ``panels="continuum"`` (`barhinge.Model`'s membranes and plates): the membranes'
+    ``A0 h lambda'``, ``A0 h mu`` with ``lambda' = E nu / (1 - nu^2)``, ``mu = E / (2 (1 +
+    nu))`` (`barhinge.terms.membranes.plane_stress_lame`, ``mem_ah = A0 t``), and the
+    plates' condensed moduli ``C' = C - C P C``, ``P = Dg (Dg^T C Dg)^+ Dg^T``, of ``C = D
+    [[1, nu, 0], [nu, 1, 0], [0, 0, 2 (1 - nu)]]`` (`barhinge.terms.plates.plate_moduli`,
+    `.condensed_moduli`).  The energy is linear in (lambda', mu) and in C', and both are
+    proportional to E, the membranes' to t and C' to t^3, so ``E dq/dE`` and ``t dq/dt``
+    take ``sum_m (lambda'_m dq/dlambda'_m + mu_m dq/dmu_m)`` and ``sum_M C'_M : dq/dC'_M``
+    once and three times (t).  In nu: ``dlambda'/dnu = E (1 + nu^2) / (1 - nu^2)^2``,
+    ``dmu/dnu = -E / (2 (1 + nu)^2)`` and, differentiating the condensation (the envelope
+    of the minimum over the free slopes, valid with the pseudo-inverse), ``dC'/dnu =
+    (I - C P) dC/dnu (I - P C) = C' C^-1 dC/dnu C^-1 C'`` (``C' = C (I - P C)``), with
+    ``dC/dnu = 2 nu / (1 - nu^2) C + D [[0, 1, 0], [1, 0, 0], [0, 0, -2]]``.  L* does not
+    enter the panels.
 ``"axial"``, ``"crease"``, ``"facet"``, ``"face"`` float (`barhinge.OrigamiSimulator`)
     ``k_b = axial / L_b``, ``k_h = crease L_h`` (fold) and ``facet L_h`` (facet), ``k_t = face``
     (model units, docs/derivations.md §origami-simulator); kappa proportional to ``axial``.
@@ -37,8 +52,9 @@ out here for every ``wrt`` name:
     length-dependent stiffness moves (`barhinge.sensitivities.rest_geometry`).
 
 A parameter the scene's preset does not have, or one whose dependence is not written out
-(``"t"`` and ``"nu"`` on panel meshes, whose N5B8 bar areas and spoke hinges follow other
-powers), raises `barhinge.errors.SensitivityError` naming what to use instead.
+(``"t"`` and ``"nu"`` on panel meshes with bars or facet hinges, whose N5B8 bar areas and
+spoke hinges follow other powers; ``"vertices"`` with the continuum panels, whose rest shapes are not differentiated),
+raises `barhinge.errors.SensitivityError` naming what to use instead.
 """
 
 from __future__ import annotations
@@ -46,6 +62,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import SensitivityError
+from ..terms.plates import plate_moduli
 from . import rest_geometry
 
 #: Every ``wrt`` name, in the order of the module doc.
@@ -91,10 +108,38 @@ def _scaled(model, d: dict, bars, hinges, kappa) -> float:
     return out
 
 
+def _continuum(model, name: str, d: dict, s) -> float:
+    """dq/dp of `barhinge.PhysicalStiffness`'s ``"E"``, ``"t"`` or ``"nu"`` through the
+    membranes' Lame constants and the plates' condensed moduli (module doc); 0 without
+    those terms."""
+    cm = model.plate["moduli"]
+    dcm = d["plate_moduli"]
+    if name in ("E", "t"):
+        # sum_e e dq/de: the energy is homogeneous of degree 1 in these coefficients
+        membrane = float(np.dot(d["mem_lam"], model.mem_lam) + np.dot(d["mem_mu"], model.mem_mu))
+        plate = float(np.sum(dcm * cm))
+        # lambda', mu, D proportional to E; mem_ah = A0 t, D = E t^3 / (12 (1 - nu^2))
+        return (membrane + plate) / s.E if name == "E" else (membrane + 3.0 * plate) / s.t
+    nu = s.nu
+    # d/dnu of lambda' = E nu / (1 - nu^2) and of mu = E / (2 (1 + nu)), the same on every face
+    membrane = (s.E * (1.0 + nu ** 2) / (1.0 - nu ** 2) ** 2 * float(np.sum(d["mem_lam"]))
+                - s.E / (2.0 * (1.0 + nu) ** 2) * float(np.sum(d["mem_mu"])))
+    c = plate_moduli(s.D, nu)
+    dc = 2.0 * nu / (1.0 - nu ** 2) * c + s.D * np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0],
+                                                         [0.0, 0.0, -2.0]])
+    ci = np.linalg.inv(c)
+    # dC'/dnu = C' C^-1 dC/dnu C^-1 C' per element (module doc)
+    dcm_dnu = np.einsum("tij,jk,tkl->til", cm, ci @ dc @ ci, cm)
+    return membrane + float(np.sum(dcm * dcm_dnu))
+
+
 def _physical(model, name: str, d: dict) -> float:
     """dq/dp of a `barhinge.PhysicalStiffness` parameter (module doc)."""
     s = _preset(model, name, "PhysicalStiffness")
-    if name in ("t", "nu") and rest_geometry.has_panels(model):
+    # the N5B8 areas and spokes are bars and facet hinges; the continuum panels on a panel
+    # mesh (membranes and plates in place of both) follow the powers of _continuum
+    lattice = len(model.bars) > 0 or not model.hinge_is_fold.all()
+    if name in ("t", "nu") and lattice and rest_geometry.has_panels(model):
         raise SensitivityError(
             f"{model.source}: wrt {name!r} on a panel mesh (N5B8 / N5B5 panels): the panel bar areas "
             "and spoke hinges depend on it by other powers, not written out; triangulate the "
@@ -102,14 +147,15 @@ def _physical(model, name: str, d: dict) -> float:
     kb, kh = model.bar_k, model.hinge_k
     kappa = model.contact.kappa if model.contact is not None else 0.0
     fold = model.hinge_is_fold
+    panels = _continuum(model, name, d, s) if name != "crease_length_scale" else 0.0
     if name == "E":
-        return _scaled(model, d, kb / s.E, kh / s.E, kappa / s.E)
+        return _scaled(model, d, kb / s.E, kh / s.E, kappa / s.E) + panels
     if name == "t":
-        return _scaled(model, d, kb / s.t, 3.0 * kh / s.t, kappa / s.t)
+        return _scaled(model, d, kb / s.t, 3.0 * kh / s.t, kappa / s.t) + panels
     if name == "nu":
         dlog_bar = 1.0 / (1.0 - s.nu) if s.bar_area_rule == "filipov" else 0.0
         dlog_d = 2.0 * s.nu / (1.0 - s.nu ** 2)
-        return _scaled(model, d, kb * dlog_bar, kh * dlog_d, kappa * dlog_bar)
+        return _scaled(model, d, kb * dlog_bar, kh * dlog_d, kappa * dlog_bar) + panels
     # crease_length_scale: fold hinges only
     return _scaled(model, d, np.zeros_like(kb), np.where(fold, -kh / s.crease_length_scale, 0.0), 0.0)
 

@@ -24,7 +24,9 @@ The face springs' constant, the fold hinges' full targets and the loads do not d
 the rest geometry.  Origami Simulator's normalised frame (centre and radius of the bounding
 sphere, set by the extreme nodes) and the contact barrier's stiffness (the median bar
 stiffness) are not differentiated: such scenes raise `barhinge.errors.SensitivityError`,
-as do panel meshes (N5B8 areas and spokes).
+as do panel meshes (N5B8 areas and spokes) and the continuum panel terms (the rest shapes of
+their membrane and plate elements, `barhinge.terms.membranes.rest_shape`,
+`barhinge.terms.plates.build_patches`).
 """
 
 from __future__ import annotations
@@ -142,6 +144,14 @@ def pullback(model, d: dict) -> np.ndarray:
     if model.contact is not None:
         raise SensitivityError(f"{model.source}: wrt 'vertices' with the contact term (its stiffness "
                                "follows the median bar) is not written out; drop 'contact'")
+    if model.continuum_terms:
+        raise SensitivityError(
+            f"{model.source}: wrt 'vertices' with the continuum panel terms "
+            f"({', '.join(map(repr, model.continuum_terms))}) is not written out: the rest shapes "
+            "of the membrane elements (shape-function gradients, rest areas) and of the plate "
+            "elements (curvature forms, condensed moduli, rest areas and curvatures) are not "
+            "differentiated; ask for E, t, nu, crease_length_scale, fold_targets, percent or "
+            "loads, or fold the scene with panels='filipov'")
     if has_panels(model):
         raise SensitivityError(f"{model.source}: wrt 'vertices' on a panel mesh (N5B8 areas and "
                                "spokes) is not written out; triangulate without panels")
