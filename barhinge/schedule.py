@@ -27,12 +27,11 @@ from __future__ import annotations
 
 import json
 import os
-import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import BarhingeError, PatternError, SceneError, SolverDidNotConvergeError, where
+from .errors import PatternError, SceneError, where
 
 #: Group names that need no declaration: the assignments and "every other crease".
 BUILTIN = ("M", "V", "*")
