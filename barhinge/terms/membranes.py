@@ -88,14 +88,21 @@ def rest_shape(x0: np.ndarray, faces: np.ndarray):
 
 
 @njit(cache=True, inline="always")
-def _strain(x, faces, shape, t):
-    """F (3 x 2) and E (2 x 2) of triangle t (module eq. before (1))."""
+def _surface_gradient(field, faces, shape, t):
+    """``sum_i field_i N_i^T`` (3 x 2) over triangle t's nodes: F of the positions, dF of a direction."""
     f = np.zeros((3, 2))
     for i in range(3):
         v = faces[t, i]
         for k in range(3):
-            f[k, 0] += x[v, k] * shape[t, i, 0]
-            f[k, 1] += x[v, k] * shape[t, i, 1]
+            f[k, 0] += field[v, k] * shape[t, i, 0]
+            f[k, 1] += field[v, k] * shape[t, i, 1]
+    return f
+
+
+@njit(cache=True, inline="always")
+def _strain(x, faces, shape, t):
+    """F (3 x 2) and E (2 x 2) of triangle t (module eq. before (1))."""
+    f = _surface_gradient(x, faces, shape, t)
     e = np.empty((2, 2))
     for al in range(2):
         for be in range(2):
@@ -205,12 +212,7 @@ def directional(x, faces, shape, lam, strain, dstrain):
     """
     for t in range(faces.shape[0]):
         f, e = _strain(x, faces, shape, t)
-        df = np.zeros((3, 2))
-        for i in range(3):
-            v = faces[t, i]
-            for k in range(3):
-                df[k, 0] += lam[v, k] * shape[t, i, 0]
-                df[k, 1] += lam[v, k] * shape[t, i, 1]
+        df = _surface_gradient(lam, faces, shape, t)
         strain[t, 0], strain[t, 1], strain[t, 2] = e[0, 0], e[1, 1], e[0, 1]
         # dE_ab = (F_a . dF_b + dF_a . F_b) / 2, F_a the a-th column of F
         d00 = d11 = d01 = 0.0
