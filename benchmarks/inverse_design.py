@@ -5,25 +5,61 @@ equilibrium solves with adjoint gradients than with finite-difference gradients,
 same optimum.
 
 The sheet: a triangulated Miura-ori of ``--cells`` x ``--cells`` unit cells (3: 49 nodes,
-60 creases) with Origami Simulator's preset at 50 %.  The target shape is the same sheet
-folded with every crease's full target moved by a seeded uniform ``+-0.3`` rad; the
-mismatch is the sum of squared errors of every node-to-node distance (independent of
-where the sheet sits).  SciPy's L-BFGS-B minimises it from the pattern's own targets
-twice with the same options: once with the gradient of `barhinge.sensitivity` (one fold
-and one adjoint per evaluation), once with its own forward-difference gradient (one fold
-per evaluation and per crease).  Every evaluation folds from the flat sheet by Newton to
-1e-11, so both see the same function.
+60 creases) with Origami Simulator's preset at 50 %.  ``--target`` picks what the folded
+shape is fitted to:
 
-Printed: equilibrium solves, CPU time, iterations, the mismatch reached, and the largest
-difference between the two fitted target vectors and between each and the targets the
-shape was made with.
+* ``perturbed`` (default, the original benchmark): the same sheet folded with every
+  crease's full target moved by a seeded uniform ``+-0.3`` rad; the mismatch is the sum
+  of squared errors of every node-to-node distance (independent of where the sheet sits).
+* ``saddle``: the surface z = c (x^2 - y^2) with c = 0.05 per pattern unit (`SADDLE_C`;
+  a least-squares saddle through the sheet folded at the pattern's own targets has
+  c = 0.031, so the target asks for some 60 % more twist than the sheet has: reachable
+  in part).
+* ``dome``: the spherical cap z = R - sqrt(R^2 - x^2 - y^2), R = 10 (`DOME_R`; the same
+  curvature 1/(2R) = 0.05 at the apex).
 
-Measured (2026-12-25, shared 2-core machine, load 7, defaults): adjoint 110 solves, 9.4 s
-CPU, mismatch 0.53 -> 4.60e-5; finite differences 6,588 solves, 412 s, 4.81e-5; ratio
-59.9x; fitted targets within 0.02 rad of each other, both stopped at 100 iterations (0.06
-and 0.08 rad from the targets the shape was made with).
+  For both surfaces the mismatch is the least, over rotations R of the sheet about its
+  node mean and over the surface's height h, of sum_k (z_k - q(x_k, y_k) - h)^2 with
+  (x, y, z)_k = R (p_k - mean p): the vertical distance of every node to the surface.  h
+  is eliminated in closed form (the mean residual), R fitted by an inner Levenberg-
+  Marquardt from R = I, so the mismatch is invariant to every rigid motion of the sheet.
+  That is needed, not a nicety: `barhinge.sensitivity` holds the rigid modes by supports
+  chosen at the folded state and the fold from flat holds them by others, so with the
+  sheet only centred (not rotated) the adjoint gradient was that of another function
+  (opposite sign to central differences on 4 of 4 creases checked) and L-BFGS-B stopped
+  at 0.30 while finite differences went on to 0.08.  Each fold target is kept within its
+  assignment's range (valley 0..pi, mountain -pi..0) by L-BFGS-B's bounds; unbounded,
+  the first line search folds creases past 180 deg.
 
-Run:  .venv/bin/python benchmarks/inverse_design.py [--cells 3] [--maxiter 100]
+SciPy's L-BFGS-B minimises the mismatch from the pattern's own targets twice with the
+same options: once with the gradient of `barhinge.sensitivity` (one fold and one adjoint
+per evaluation), once with its own forward-difference gradient (one fold per evaluation
+and per crease).  Every evaluation folds from the flat sheet by Newton to 1e-11, so both
+see the same function.  Defaults: ``perturbed`` maxiter 100, ftol 1e-15, gtol 1e-10 (the
+original figures); surfaces maxiter 1000, ftol 1e-10, gtol 1e-6, so both runs stop on
+convergence, not on the iteration limit.
+
+Printed: equilibrium solves, CPU time, iterations, the mismatch reached, L-BFGS-B's
+termination message, the targets left at a bound, the largest difference between the two
+fitted target vectors and (``perturbed``) between each and the targets the shape was
+made with.
+
+Measured, ``--target perturbed`` (2026-12-25, shared 2-core machine, load 7, defaults):
+adjoint 110 solves, 9.4 s CPU, mismatch 0.53 -> 4.60e-5; finite differences 6,588
+solves, 412 s, 4.81e-5; ratio 59.9x; fitted targets within 0.02 rad of each other, both
+stopped at 100 iterations (0.06 and 0.08 rad from the targets the shape was made with).
+
+Measured, ``--target saddle`` (2026-12-25, this shared 2-core machine with a CI run on
+the other core, load 2.0 by `os.getloadavg`, defaults): mismatch 6.104 at the start;
+adjoint 251 solves, 14.8 s CPU, 231 iterations, 3.836e-2; finite differences 14,213
+solves, 535.5 s, 212 iterations, 3.836e-2; ratio 56.6x.  Both stopped on convergence
+("CONVERGENCE: RELATIVE REDUCTION OF F <= FACTR*EPSMCH"), 37 of 60 targets at a bound in
+each.  The same optimum in value (equal to 4 digits), not in targets: the two fitted
+vectors differ by up to 1.335 rad, so the saddle's optimum is a flat valley in which
+some creases' targets barely move the folded shape.  ``--target dome``: not measured.
+
+Run:  .venv/bin/python benchmarks/inverse_design.py [--target perturbed|saddle|dome]
+      [--cells 3] [--maxiter N] [--ftol F] [--gtol G]
 """
 
 from __future__ import annotations
@@ -34,16 +70,20 @@ import time
 
 import numpy as np
 import scipy.optimize
+from scipy.spatial.transform import Rotation
 
 import barhinge as bh
 
 GOAL = 20.0
+SADDLE_C = 0.05  # saddle z = c (x^2 - y^2); the sheet at 50 % fits c = 0.031
+DOME_R = 10.0  # spherical cap of radius R (paraboloid-equivalent c = 1/(2R) = 0.05)
 
 
 class Fit:
     """The fitting problem of the module doc; counts the equilibrium solves."""
 
-    def __init__(self, cells: int, seed: int = 0):
+    def __init__(self, cells: int, seed: int = 0, target: str = "perturbed"):
+        self.target = target
         self.mesh = bh.triangulate(bh.patterns.miura(cells, cells, 1.0, 1.0, 1.1))
         self.creases = np.flatnonzero(np.isin(np.asarray(self.mesh.assignments), ["M", "V"]))
         self.phi0 = np.asarray(self.mesh.fold_angles, dtype=float)
@@ -53,6 +93,8 @@ class Fit:
         goal = self.fold(self.phi_goal).positions
         self.d_goal = np.linalg.norm(goal[self.i] - goal[self.j], axis=1)
         self.solves = 0
+        if target != "perturbed":
+            self.mismatch = self.rigid_mismatch
 
     def fold(self, phi):
         angles = self.phi0.copy()
@@ -72,6 +114,51 @@ class Fit:
         np.add.at(grad, self.j, -w)
         return float(((dist - self.d_goal) ** 2).sum()), grad
 
+    def surface(self, x, y):
+        """Target height q(x, y) and its partial derivatives, pattern units, centred sheet."""
+        if self.target == "saddle":
+            return SADDLE_C * (x**2 - y**2), 2 * SADDLE_C * x, -2 * SADDLE_C * y
+        s = np.sqrt(DOME_R**2 - x**2 - y**2)
+        return DOME_R - s, x / s, y / s
+
+    def surface_mismatch(self, pos):
+        """min over h of sum_k (z_k - q(x_k - xbar, y_k - ybar) - h)^2 and its gradient (n, 3).
+
+        Vertical distance to the surface z = q + h; the free height h is eliminated in
+        closed form (h = mean residual), so the value does not change when the sheet is
+        translated in any direction.  Gradient by the envelope theorem (d/dh = 0)."""
+        c = pos - pos.mean(axis=0)
+        q, qx, qy = self.surface(c[:, 0], c[:, 1])
+        e = c[:, 2] - q
+        e -= e.mean()
+        grad = np.empty_like(pos)
+        grad[:, 2] = 2 * e
+        grad[:, 0] = -2 * (e * qx - (e * qx).mean())
+        grad[:, 1] = -2 * (e * qy - (e * qy).mean())
+        return float(e @ e), grad
+
+    def rigid_mismatch(self, pos):
+        """`surface_mismatch` minimised also over the sheet's rotation about its node mean.
+
+        Invariant to every rigid motion of the sheet, which `barhinge.sensitivity` needs:
+        it holds the rigid modes by supports chosen at the folded state, the fold from
+        flat by others, so a quantity that sees rotations gets the gradient of another
+        function.  Inner fit: rotation vector w by `scipy.optimize.least_squares` from
+        w = 0 to xtol 1e-14; gradient by the envelope theorem: grad(R c) R."""
+        c = pos - pos.mean(axis=0)
+
+        def residual(w):
+            p = c @ Rotation.from_rotvec(w).as_matrix().T
+            q = self.surface(p[:, 0], p[:, 1])[0]
+            e = p[:, 2] - q
+            return e - e.mean()
+
+        w = scipy.optimize.least_squares(residual, np.zeros(3), method="lm", xtol=1e-14,
+                                         ftol=1e-15, gtol=1e-15).x
+        R = Rotation.from_rotvec(w).as_matrix()
+        value, grad = self.surface_mismatch(c @ R.T)
+        return value, grad @ R
+
     def with_adjoint(self, phi):
         self.solves += 1
         res = self.fold(phi)
@@ -83,35 +170,55 @@ class Fit:
         return self.mismatch(self.fold(phi).positions)[0]
 
 
-def run(cells: int, maxiter: int) -> dict:
+def run(cells: int, maxiter: int, target: str = "perturbed", ftol: float = 1e-15,
+        gtol: float = 1e-10) -> dict:
     out = {}
-    options = dict(maxiter=maxiter, ftol=1e-15, gtol=1e-10)
+    options = dict(maxiter=maxiter, ftol=ftol, gtol=gtol)
     for label, jac in (("adjoint", True), ("differences", None)):
-        fit = Fit(cells)
+        fit = Fit(cells, target=target)
         fun = fit.with_adjoint if jac else fit.without
+        x0 = fit.phi0[fit.creases]
+        # surfaces: each target kept within its assignment's range (0..pi valley, -pi..0
+        # mountain); unbounded, the first line search folds creases past 180 deg.
+        bounds = None if target == "perturbed" else [(0, np.pi) if v > 0 else (-np.pi, 0) for v in x0]
         t = time.process_time()
-        r = scipy.optimize.minimize(fun, fit.phi0[fit.creases], jac=jac, method="L-BFGS-B",
+        r = scipy.optimize.minimize(fun, x0, jac=jac, method="L-BFGS-B", bounds=bounds,
                                     options=options)
         out[label] = dict(cpu=time.process_time() - t, solves=fit.solves, nit=r.nit, fun=r.fun,
+                          message=str(r.message), success=bool(r.success),
                           x=r.x, goal_error=float(np.abs(r.x - fit.phi_goal).max()),
-                          n=fit.creases.size, start=fit.mismatch(fit.fold(fit.phi0[fit.creases]).positions)[0])
+                          n=fit.creases.size, at_bounds=int(0 if bounds is None else
+                                                             np.sum(np.isclose(np.abs(r.x), np.pi) | (np.abs(r.x) < 1e-9))), start=fit.mismatch(fit.fold(fit.phi0[fit.creases]).positions)[0])
     return out
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, default=3)
-    ap.add_argument("--maxiter", type=int, default=100)
+    ap.add_argument("--target", choices=("perturbed", "saddle", "dome"), default="perturbed")
+    ap.add_argument("--maxiter", type=int, default=None,
+                    help="L-BFGS-B iteration limit (default 100 perturbed, 1000 surfaces)")
+    ap.add_argument("--ftol", type=float, default=None,
+                    help="L-BFGS-B ftol (default 1e-15 perturbed, 1e-10 surfaces)")
+    ap.add_argument("--gtol", type=float, default=None,
+                    help="L-BFGS-B gtol (default 1e-10 perturbed, 1e-6 surfaces)")
     args = ap.parse_args(argv)
-    out = run(args.cells, args.maxiter)
+    surf = args.target != "perturbed"
+    maxiter = args.maxiter if args.maxiter is not None else (1000 if surf else 100)
+    ftol = args.ftol if args.ftol is not None else (1e-10 if surf else 1e-15)
+    gtol = args.gtol if args.gtol is not None else (1e-6 if surf else 1e-10)
+    out = run(args.cells, maxiter, args.target, ftol, gtol)
     a, f = out["adjoint"], out["differences"]
+    print(f"target {args.target}; L-BFGS-B maxiter {maxiter}, ftol {ftol:g}, gtol {gtol:g}")
     print(f"miura {args.cells}x{args.cells}: {a['n']} fold targets fitted, mismatch at the start "
           f"{a['start']:.4g}; shared machine, load {os.getloadavg()[0]:.1f}")
     print(f"{'gradient':12s} {'solves':>7s} {'CPU s':>8s} {'iterations':>10s} {'mismatch':>11s} "
           f"{'max |phi - phi_goal|':>21s}")
     for label, r in out.items():
-        print(f"{label:12s} {r['solves']:7d} {r['cpu']:8.1f} {r['nit']:10d} {r['fun']:11.3e} "
-              f"{r['goal_error']:21.3e}")
+        goal = f"{r['goal_error']:21.3e}" if not surf else f"{'(no such targets)':>21s}"
+        print(f"{label:12s} {r['solves']:7d} {r['cpu']:8.1f} {r['nit']:10d} {r['fun']:11.3e} {goal}")
+    for label, r in out.items():
+        print(f"{label:12s} stopped: {r['message']}; {r['at_bounds']} targets at a bound")
     ratio = f["solves"] / a["solves"]
     print(f"\nsolves ratio {ratio:.1f}x ({'meets' if ratio >= GOAL else 'MISSES'} the {GOAL:g}x goal); "
           f"the two fitted targets differ by at most {np.abs(a['x'] - f['x']).max():.3e} rad")
