@@ -56,7 +56,11 @@ solves, 535.5 s, 212 iterations, 3.836e-2; ratio 56.6x.  Both stopped on converg
 ("CONVERGENCE: RELATIVE REDUCTION OF F <= FACTR*EPSMCH"), 37 of 60 targets at a bound in
 each.  The same optimum in value (equal to 4 digits), not in targets: the two fitted
 vectors differ by up to 1.335 rad, so the saddle's optimum is a flat valley in which
-some creases' targets barely move the folded shape.  ``--target dome``: not measured.
+some creases' targets barely move the folded shape.  ``--target dome`` (same day, load
+2.0) does NOT work yet: both L-BFGS-B runs end "ABNORMAL" (line search failed),
+adjoint after 31 iterations, 90 solves, 29.8 s, 8.231 -> 0.212; finite differences after
+0 iterations, 1,281 solves, 88.2 s; likely the inner rotation fit, which has a flat
+direction for a cap (rotation about z), making the mismatch noisy; unfixed.
 
 Run:  .venv/bin/python benchmarks/inverse_design.py [--target perturbed|saddle|dome]
       [--cells 3] [--maxiter N] [--ftol F] [--gtol G]
