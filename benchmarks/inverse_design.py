@@ -15,10 +15,7 @@ shape is fitted to:
   a least-squares saddle through the sheet folded at the pattern's own targets has
   c = 0.031, so the target asks for some 60 % more twist than the sheet has: reachable
   in part).
-* ``dome``: the spherical cap z = R - sqrt(R^2 - x^2 - y^2), R = 10 (`DOME_R`; the same
-  curvature 1/(2R) = 0.05 at the apex).
-
-  For both surfaces the mismatch is the least, over rotations R of the sheet about its
+  For the surface the mismatch is the least, over rotations R of the sheet about its
   node mean and over the surface's height h, of sum_k (z_k - q(x_k, y_k) - h)^2 with
   (x, y, z)_k = R (p_k - mean p): the vertical distance of every node to the surface.  h
   is eliminated in closed form (the mean residual), R fitted by an inner Levenberg-
@@ -56,13 +53,11 @@ solves, 535.5 s, 212 iterations, 3.836e-2; ratio 56.6x.  Both stopped on converg
 ("CONVERGENCE: RELATIVE REDUCTION OF F <= FACTR*EPSMCH"), 37 of 60 targets at a bound in
 each.  The same optimum in value (equal to 4 digits), not in targets: the two fitted
 vectors differ by up to 1.335 rad, so the saddle's optimum is a flat valley in which
-some creases' targets barely move the folded shape.  ``--target dome`` (same day, load
-2.0) does NOT work yet: both L-BFGS-B runs end "ABNORMAL" (line search failed),
-adjoint after 31 iterations, 90 solves, 29.8 s, 8.231 -> 0.212; finite differences after
-0 iterations, 1,281 solves, 88.2 s; likely the inner rotation fit, which has a flat
-direction for a cap (rotation about z), making the mismatch noisy; unfixed.
+some creases' targets barely move the folded shape.  A dome (a spherical cap, tried the
+same day) is not offered: both L-BFGS-B runs ended "ABNORMAL" (line search failed), likely
+because the inner rotation fit has a flat direction for a surface of revolution.
 
-Run:  .venv/bin/python benchmarks/inverse_design.py [--target perturbed|saddle|dome]
+Run:  .venv/bin/python benchmarks/inverse_design.py [--target perturbed|saddle]
       [--cells 3] [--maxiter N] [--ftol F] [--gtol G]
 """
 
@@ -80,7 +75,6 @@ import barhinge as bh
 
 GOAL = 20.0
 SADDLE_C = 0.05  # saddle z = c (x^2 - y^2); the sheet at 50 % fits c = 0.031
-DOME_R = 10.0  # spherical cap of radius R (paraboloid-equivalent c = 1/(2R) = 0.05)
 
 
 class Fit:
@@ -120,10 +114,7 @@ class Fit:
 
     def surface(self, x, y):
         """Target height q(x, y) and its partial derivatives, pattern units, centred sheet."""
-        if self.target == "saddle":
-            return SADDLE_C * (x**2 - y**2), 2 * SADDLE_C * x, -2 * SADDLE_C * y
-        s = np.sqrt(DOME_R**2 - x**2 - y**2)
-        return DOME_R - s, x / s, y / s
+        return SADDLE_C * (x**2 - y**2), 2 * SADDLE_C * x, -2 * SADDLE_C * y
 
     def surface_mismatch(self, pos):
         """min over h of sum_k (z_k - q(x_k - xbar, y_k - ybar) - h)^2 and its gradient (n, 3).
@@ -199,7 +190,7 @@ def run(cells: int, maxiter: int, target: str = "perturbed", ftol: float = 1e-15
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, default=3)
-    ap.add_argument("--target", choices=("perturbed", "saddle", "dome"), default="perturbed")
+    ap.add_argument("--target", choices=("perturbed", "saddle"), default="perturbed")
     ap.add_argument("--maxiter", type=int, default=None,
                     help="L-BFGS-B iteration limit (default 100 perturbed, 1000 surfaces)")
     ap.add_argument("--ftol", type=float, default=None,
