@@ -234,6 +234,10 @@ class MerlinModel:
         self.masses = np.ones(n)  # unit nodal masses, for explicit dynamics only
         self._pattern = StencilPattern(n, (bars, hinges))
         self._hvals = np.zeros(len(self._pattern.slot))
+        # scratch of every evaluation (`_run`): per-element energies and hinge angles, and the
+        # constant zero branch reference that keeps MERLIN's dihedral in [0, 2 pi)
+        self._e_bars, self._e_hinges = np.empty(nb), np.empty(nh)
+        self._theta, self._branch = np.empty(nh), np.zeros(nh)
 
     # -- evaluation -------------------------------------------------------
 
@@ -249,16 +253,15 @@ class MerlinModel:
         x = np.ascontiguousarray(x, dtype=float).reshape(self.n_nodes, 3)
         if grad is None:
             grad = np.zeros((self.n_nodes, 3))
-        nb, nh = len(self.bars), len(self.hinges)
         o = self._pattern.offsets
         eb = _bars.law_terms(x, self.bars, self.bar_rest_length, self.bar_area, self.bar_modulus,
-                             self.bar_law, self.bar_p1, self.bar_p2, want_grad, want_hess, np.empty(nb), grad,
+                             self.bar_law, self.bar_p1, self.bar_p2, want_grad, want_hess, self._e_bars, grad,
                              self._hvals[o[0]:o[1]])
-        theta = np.empty(nh)
-        eh = _hinges.law_terms(x, self.hinges, np.zeros(nh), self.hinge_rest_angle, self.hinge_k,
+        theta = self._theta
+        eh = _hinges.law_terms(x, self.hinges, self._branch, self.hinge_rest_angle, self.hinge_k,
                                self.hinge_length, self.hinge_law, self.hinge_p1, self.hinge_p2,
-                               self.hinge_length_mode == "current", want_grad, want_hess, np.empty(nh), theta,
-                               grad, self._hvals[o[1]:o[2]])
+                               self.hinge_length_mode == "current", want_grad, want_hess, self._e_hinges,
+                               theta, grad, self._hvals[o[1]:o[2]])
         if np.isnan(theta).any():
             h = int(np.flatnonzero(np.isnan(theta))[0])
             raise SceneError(f"{where(self.source)}hinge {h} {self.hinges[h].tolist()}: a wing is collinear "
