@@ -226,3 +226,102 @@ def directional(x, faces, shape, lam, strain, dstrain):
 def plane_stress_lame(E: float, nu: float) -> tuple[float, float]:
     """``(lambda', mu) = (E nu / (1 - nu^2), E / (2 (1 + nu)))`` (force / length^2), eq. (1)."""
     return E * nu / (1.0 - nu * nu), E / (2.0 * (1.0 + nu))
+
+
+def _sym_stack(k):
+    """``K + K^T`` of a stack of 2 x 2 matrices (nt, 2, 2)."""
+    return k + np.swapaxes(k, 1, 2)
+
+
+def _per(v):
+    """A per-triangle scalar (nt,) broadcast over a stack of 2 x 2 matrices."""
+    return v[:, None, None]
+
+
+def rest_partials(x, x0, faces, ah, lam, mu, direction):
+    """The derivatives of every triangle's energy (1) and of its gradient (2) contracted with
+    ``direction``, with respect to the triangle's rest corners, at fixed positions.
+
+    Written in the rest metric, free of the rest frame that `rest_shape` picks.  With the
+    rest and current edge matrices ``D = [X_b - X_a, X_c - X_a]``, ``d = [x_b - x_a, x_c - x_a]``
+    (3 x 2) and ``Dm`` the 2 x 2 rest edges in the frame of `rest_shape` (``Dm^T Dm = D^T D``),
+    ``F = d Dm^-1`` and the rows of ``Dm^-1`` are ``N_b``, ``N_c``.  With the metrics
+    ``G = D^T D`` and ``g = d^T d``, ``E = Dm^-T (g - G) Dm^-1 / 2``, and since
+    ``Dm^-1 Dm^-T = G^-1``, the invariants of (1) are those of ``M = G^-1 g - I``:
+    ``tr E = tr M / 2``, ``E : E = tr(M M) / 4``.  With ``a = lambda' / 4``, ``b = mu / 2``,
+    ``A0 = sqrt(det G) / 2`` and ``ah = A0 h`` (h fixed):
+
+        W = ah [a / 2 (tr M)^2 + b / 2 tr(M M)],                             (4)
+
+    and along ``delta`` (n, 3), with ``dd = [delta_b - delta_a, delta_c - delta_a]``,
+    ``dg = d^T dd + dd^T d`` and ``B = G^-1 dg`` (so that ``delta . dW/dx`` is (2) contracted):
+
+        P = delta . dW/dx = ah [a tr M tr B + b tr(M B)].                    (5)
+
+    Both depend on the rest corners through ``G`` and ``A0`` only.  Differentiating
+    ``G^-1`` (``d(G^-1) = -G^-1 dG G^-1``): ``dM = -G^-1 dG (M + I)``, ``dB = -G^-1 dG B``,
+    ``d ln A0 = tr(G^-1 dG) / 2``, so each trace is ``tr(K dG)`` with
+
+        tr dM -> -(M + I) G^-1,     tr dB -> -B G^-1,
+        tr(M dM) -> -(M + I) M G^-1,
+        tr(dM B) -> -(M + I) B G^-1,   tr(M dB) -> -B M G^-1,                (6)
+
+    and ``dW = tr(K_W dG)``, ``dP = tr(K_P dG)`` with
+
+        K_W = W G^-1 / 2 - ah [a tr M (M + I) G^-1 + b (M + I) M G^-1],
+        K_P = P G^-1 / 2 - ah [a (tr B (M + I) G^-1 + tr M B G^-1)
+                               + b ((M + I) B G^-1 + B M G^-1)].              (7)
+
+    ``dG = dD^T D + D^T dD`` turns ``tr(K dG)`` into ``dD : D (K + K^T)``: the derivative
+    with respect to ``X_b`` and ``X_c`` is the first and second column of ``D (K + K^T)``,
+    and with respect to ``X_a`` minus their sum (translations move nothing).
+
+    Parameters
+    ----------
+    x, x0 : ndarray (n, 3)
+        Positions and rest positions (length).
+    faces : ndarray of int (nt, 3)
+    ah : ndarray (nt,)
+        ``A0 h`` at ``x0`` (volume); h is held, ``ah`` moves with A0.
+    lam, mu : ndarray (nt,)
+        Plane-stress Lame constants (force / length^2).
+    direction : ndarray (n, 3)
+        ``delta`` (any unit: the second output is linear in it).
+
+    Returns
+    -------
+    energy, directional : ndarray (nt, 3, 3)
+        ``dW/dX_i`` and ``dP/dX_i`` (corner i = a, b, c of each triangle, component),
+        force and force times the unit of ``direction`` per length.
+    """
+    faces = np.asarray(faces, dtype=np.int64)
+    x, x0, direction = (np.asarray(v, dtype=np.float64) for v in (x, x0, direction))
+    if len(faces) == 0:
+        return np.zeros((0, 3, 3)), np.zeros((0, 3, 3))
+
+    def edges(v):
+        return np.stack([v[faces[:, 1]] - v[faces[:, 0]], v[faces[:, 2]] - v[faces[:, 0]]], axis=2)
+
+    D, d, dd = edges(x0), edges(x), edges(direction)  # (nt, 3, 2)
+    gi = np.linalg.inv(np.einsum("tki,tkj->tij", D, D))
+    g = np.einsum("tki,tkj->tij", d, d)
+    dg = _sym_stack(np.einsum("tki,tkj->tij", d, dd))
+    eye = np.eye(2)
+    m = gi @ g - eye
+    b_ = gi @ dg
+    a, b = 0.25 * np.asarray(lam, np.float64), 0.5 * np.asarray(mu, np.float64)
+    ah = np.asarray(ah, dtype=np.float64)
+    tr_m = np.trace(m, axis1=1, axis2=2)
+    tr_b = np.trace(b_, axis1=1, axis2=2)
+    w = ah * (0.5 * a * tr_m ** 2 + 0.5 * b * np.einsum("tij,tji->t", m, m))  # (4)
+    p = ah * (a * tr_m * tr_b + b * np.einsum("tij,tji->t", m, b_))  # (5)
+    mi_gi = (m + eye) @ gi
+    # (7), with the traces of (6)
+    k_w = _per(0.5 * w) * gi - _per(ah) * (_per(a * tr_m) * mi_gi + _per(b) * ((m + eye) @ m @ gi))
+    k_p = _per(0.5 * p) * gi - _per(ah) * (_per(a) * (_per(tr_b) * mi_gi + _per(tr_m) * (b_ @ gi))
+                                     + _per(b) * ((m + eye) @ b_ @ gi + b_ @ m @ gi))
+    out = []
+    for k in (k_w, k_p):
+        z = D @ _sym_stack(k)  # (nt, 3, 2): d/dX_b, d/dX_c in the columns
+        out.append(np.stack([-z[:, :, 0] - z[:, :, 1], z[:, :, 0], z[:, :, 1]], axis=1))
+    return out[0], out[1]
