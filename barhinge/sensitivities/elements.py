@@ -26,6 +26,10 @@ element, so its mixed derivative is written out:
     dg/dlambda'_m = A0 h tr(E) dtr(E)/dx   dg/dmu_m = 2 A0 h E : dE/dx
     dg/dC'_jl = A0 sym(dk_j/dx (k - k0)_l)
 
+and the membranes' rest corners ``X_i`` (through their rest metric and area: ``lam . dg/dX_i``
+and ``dPi/dX_i`` at fixed x, ``"mem_rest"`` (nm, 3, 3), `barhinge.terms.membranes.rest_partials`
+eqs. (4)-(7); `barhinge.sensitivities.rest_geometry_panels` gathers them onto the nodes).
+
 (C' symmetric: its nine entries are taken as independent and the derivative symmetrised,
 so that contracting it with a symmetric ``dC'`` gives the change of the gradient.)
 
@@ -67,6 +71,13 @@ def _membrane_strain(model, x, lam):
     return strain, dstrain
 
 
+def _membrane_rest(model, x, lam):
+    """``dW_m/dX_i`` and ``lam . dg_m/dX_i`` (nm, 3, 3) of every membrane at fixed ``x``, with
+    respect to its rest corners (`barhinge.terms.membranes.rest_partials`)."""
+    return _membranes.rest_partials(x, model.x0, model.mem_faces, model.mem_ah, model.mem_lam,
+                                    model.mem_mu, lam)
+
+
 def _plate_curvature(model, x):
     """``k - k0`` (np, 3) of the plate elements at ``x`` (`barhinge.terms.plates` eq. (1))."""
     p = model.plate
@@ -93,8 +104,9 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         ``"bar_k"``, ``"bar_rest"`` (nb,), ``"hinge_k"``, ``"hinge_target"`` (nh,),
         ``"face_k"`` (nf,), ``"face_rest"`` (nf, 3), ``"loads"`` (n, 3),
         ``"contact_kappa"`` (float; 0 without the contact term), ``"mem_lam"``,
-        ``"mem_mu"`` (nm,) and ``"plate_moduli"`` (np, 3, 3) (empty without the
-        continuum terms): each ``lam . dg/de`` (module doc), shaped like its parameter;
+        ``"mem_mu"`` (nm,), ``"plate_moduli"`` (np, 3, 3) and ``"mem_rest"`` (nm, 3, 3: per
+        membrane corner and component) (empty without the continuum terms): each
+        ``lam . dg/de`` (module doc), shaped like its parameter;
         and ``"x0"`` (n, 3), zero: the gradient depends on the rest positions only
         through the element parameters.
     """
@@ -115,6 +127,7 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
     gk = np.zeros_like(dk)
     _plates.directional(x, p["stencil"], p["coef"], p["const"], p["area"], lam, gk)
     gk_dk = p["area"][:, None, None] * gk[:, :, None] * dk[:, None, :]
+    _, mem_rest = _membrane_rest(model, x, lam)
     out = {
         "bar_k": (lengths - model.bar_rest) * db,
         "bar_rest": -model.bar_k * db,
@@ -131,6 +144,7 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
                               + 2.0 * strain[:, 2] * dstrain[:, 2]),
         # lam . dg/dC'_jl = A0 sym((G lam)_j (k - k0)_l)
         "plate_moduli": 0.5 * (gk_dk + gk_dk.transpose(0, 2, 1)),
+        "mem_rest": mem_rest,
     }
     if model.contact is not None:
         gc = np.zeros_like(x)
@@ -144,8 +158,8 @@ def energy_partials(model, x: np.ndarray) -> dict:
     :func:`contract`: ``1/2 (l - L)^2``, ``-k (l - L)``, ``1/2 (theta - T)^2``, ``-k (theta - T)``,
     ``1/2 sum_c (alpha - A)^2``, ``-k_t (alpha - A)``, ``-(x - x0)``, ``B = E_c / kappa``,
     ``A0 h tr(E)^2 / 2``, ``A0 h E : E`` (membranes eq. (1)), ``A0 (k - k0) (k - k0)^T / 2``
-    (plates eq. (2)) and, for the rest positions in the external work ``-f . (x - x0)``,
-    ``f``."""
+    (plates eq. (2)), the membranes' ``dW/dX_i`` (membranes eq. (4)) and, for the rest
+    positions in the external work ``-f . (x - x0)``, ``f``."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     lengths, theta = _state(model, x)
     alpha = np.zeros((len(model.faces), 3))
@@ -170,6 +184,7 @@ def energy_partials(model, x: np.ndarray) -> dict:
         "mem_lam": 0.5 * ah * strain[:, :2].sum(axis=1) ** 2,
         "mem_mu": ah * (strain[:, 0] ** 2 + strain[:, 1] ** 2 + 2.0 * strain[:, 2] ** 2),
         "plate_moduli": 0.5 * model.plate["area"][:, None, None] * dk[:, :, None] * dk[:, None, :],
+        "mem_rest": _membrane_rest(model, x, np.zeros_like(x))[0],
     }
     if model.contact is not None:
         out["contact_kappa"] = float(model.contact.energy(x)) / model.contact.kappa
@@ -178,4 +193,5 @@ def energy_partials(model, x: np.ndarray) -> dict:
 
 #: The element parameters of :func:`contract` and :func:`energy_partials`.
 ELEMENT_PARAMETERS = ("bar_k", "bar_rest", "hinge_k", "hinge_target", "face_k", "face_rest",
-                      "loads", "contact_kappa", "x0", "mem_lam", "mem_mu", "plate_moduli")
+                      "loads", "contact_kappa", "x0", "mem_lam", "mem_mu", "plate_moduli",
+                      "mem_rest")

@@ -24,9 +24,11 @@ The face springs' constant, the fold hinges' full targets and the loads do not d
 the rest geometry.  Origami Simulator's normalised frame (centre and radius of the bounding
 sphere, set by the extreme nodes) and the contact barrier's stiffness (the median bar
 stiffness) are not differentiated: such scenes raise `barhinge.errors.SensitivityError`,
-as do panel meshes (N5B8 areas and spokes) and the continuum panel terms (the rest shapes of
-their membrane and plate elements, `barhinge.terms.membranes.rest_shape`,
-`barhinge.terms.plates.build_patches`).
+as do panel meshes with bars or facet hinges (N5B8 areas and spokes) and the continuum
+term ``"panel_bending"`` (the rest shapes of its plate elements,
+`barhinge.terms.plates.build_patches`).  The continuum membranes' rest shapes are
+differentiated by `barhinge.sensitivities.rest_geometry_panels`; on a panel mesh without
+bars and facet hinges nothing depends on the panels.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from numba import njit
 from ..errors import SensitivityError
 from ..terms import dihedral as _dihedral
 from ..terms import faces as _faces
+from . import rest_geometry_panels
 
 
 @njit(cache=True)
@@ -144,21 +147,24 @@ def pullback(model, d: dict) -> np.ndarray:
     if model.contact is not None:
         raise SensitivityError(f"{model.source}: wrt 'vertices' with the contact term (its stiffness "
                                "follows the median bar) is not written out; drop 'contact'")
-    if model.continuum_terms:
+    if "panel_bending" in model.continuum_terms:
         raise SensitivityError(
-            f"{model.source}: wrt 'vertices' with the continuum panel terms "
-            f"({', '.join(map(repr, model.continuum_terms))}) is not written out: the rest shapes "
-            "of the membrane elements (shape-function gradients, rest areas) and of the plate "
-            "elements (curvature forms, condensed moduli, rest areas and curvatures) are not "
-            "differentiated; ask for E, t, nu, crease_length_scale, fold_targets, percent or "
-            "loads, or fold the scene with panels='filipov'")
-    if has_panels(model):
+            f"{model.source}: wrt 'vertices' with the continuum term 'panel_bending' is not "
+            "written out: the rest shapes of the membrane elements are differentiated "
+            "(barhinge.sensitivities.rest_geometry_panels), but those of the plate elements "
+            "(curvature forms, condensed moduli, rest areas and curvatures) are not; ask for E, "
+            "t, nu, crease_length_scale, fold_targets, percent or loads, name terms without "
+            "'panel_bending', or fold the scene with panels='filipov'")
+    lattice = len(model.bars) > 0 or not model.hinge_is_fold.all()
+    if lattice and has_panels(model):
         raise SensitivityError(f"{model.source}: wrt 'vertices' on a panel mesh (N5B8 areas and "
                                "spokes) is not written out; triangulate without panels")
     x = np.ascontiguousarray(model.x0)
     out = np.asarray(d["x0"], dtype=np.float64) + np.asarray(d["prescribed"], dtype=np.float64)
     out = np.array(out, dtype=np.float64).reshape(-1, 3)
     _length_pullback(x, model.bars, d["bar_rest"], out)
+    if "membranes" in model.continuum_terms:
+        rest_geometry_panels.membrane_pullback(model, d, out)
     face_angle_pullback(x, model.faces, np.ascontiguousarray(d["face_rest"]), out)
     fold = model.hinge_is_fold
     hinge_angle_pullback(x, model.hinges, np.where(fold, 0.0, d["hinge_target"]), out)
