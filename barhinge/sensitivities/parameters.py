@@ -49,11 +49,13 @@ out here for every ``wrt`` name:
 
 ``"vertices"`` shaped like ``mesh.vertices``, the pattern's length unit
     The flat sheet's node coordinates: every rest length, rest angle and
-    length-dependent stiffness moves (`barhinge.sensitivities.rest_geometry`).
+    length-dependent stiffness moves (`barhinge.sensitivities.rest_geometry`), and the
+    continuum membranes' rest shapes (`barhinge.sensitivities.rest_geometry_panels`).
 
 A parameter the scene's preset does not have, or one whose dependence is not written out
 (``"t"`` and ``"nu"`` on panel meshes with bars or facet hinges, whose N5B8 bar areas and
-spoke hinges follow other powers; ``"vertices"`` with the continuum panels, whose rest shapes are not differentiated),
+spoke hinges follow other powers; ``"vertices"`` with ``"panel_bending"``, whose plates' rest
+shapes are not differentiated),
 raises `barhinge.errors.SensitivityError` naming what to use instead.
 """
 
