@@ -308,18 +308,18 @@ def rest_partials(x, x0, faces, ah, lam, mu, direction):
     dg = _sym_stack(np.einsum("tki,tkj->tij", d, dd))
     eye = np.eye(2)
     m = gi @ g - eye
-    b_ = gi @ dg
-    a, b = 0.25 * np.asarray(lam, np.float64), 0.5 * np.asarray(mu, np.float64)
+    bm = gi @ dg  # B
+    ca, cb = 0.25 * np.asarray(lam, np.float64), 0.5 * np.asarray(mu, np.float64)  # a, b of (4)
     ah = np.asarray(ah, dtype=np.float64)
     tr_m = np.trace(m, axis1=1, axis2=2)
-    tr_b = np.trace(b_, axis1=1, axis2=2)
-    w = ah * (0.5 * a * tr_m ** 2 + 0.5 * b * np.einsum("tij,tji->t", m, m))  # (4)
-    p = ah * (a * tr_m * tr_b + b * np.einsum("tij,tji->t", m, b_))  # (5)
+    tr_b = np.trace(bm, axis1=1, axis2=2)
+    w = ah * (0.5 * ca * tr_m ** 2 + 0.5 * cb * np.einsum("tij,tji->t", m, m))  # (4)
+    p = ah * (ca * tr_m * tr_b + cb * np.einsum("tij,tji->t", m, bm))  # (5)
     mi_gi = (m + eye) @ gi
     # (7), with the traces of (6)
-    k_w = _per(0.5 * w) * gi - _per(ah) * (_per(a * tr_m) * mi_gi + _per(b) * ((m + eye) @ m @ gi))
-    k_p = _per(0.5 * p) * gi - _per(ah) * (_per(a) * (_per(tr_b) * mi_gi + _per(tr_m) * (b_ @ gi))
-                                     + _per(b) * ((m + eye) @ b_ @ gi + b_ @ m @ gi))
+    k_w = _per(0.5 * w) * gi - _per(ah) * (_per(ca * tr_m) * mi_gi + _per(cb) * ((m + eye) @ m @ gi))
+    k_p = _per(0.5 * p) * gi - _per(ah) * (_per(ca) * (_per(tr_b) * mi_gi + _per(tr_m) * (bm @ gi))
+                                     + _per(cb) * ((m + eye) @ bm @ gi + bm @ m @ gi))
     out = []
     for k in (k_w, k_p):
         z = D @ _sym_stack(k)  # (nt, 3, 2): d/dX_b, d/dX_c in the columns
