@@ -255,6 +255,44 @@ def hinge_law(code, theta, theta0, k, L0, p1, p2):
     return hinge_linear(theta, theta0, k, L0)
 
 
+@numba.njit(cache=True)
+def hinge_law_partials(code, theta, theta0, k, L0, p1, p2):
+    """Derivatives of the hinge law ``code`` in its stiffness ``k`` and rest angle ``theta0``.
+
+    Every hinge law is linear in ``k`` (each branch of :func:`hinge_linear`,
+    :func:`hinge_enhanced_linear`, :func:`hinge_enhanced_linear_afem` and
+    :func:`hinge_super_linear` is ``k`` times a function of the angles and
+    ``L0``), so ``dE/dk`` and ``dM/dk`` are the law at ``k = 1``.  In ``theta0``:
+
+    * linear: ``dE/dtheta0 = -L0 k (theta - theta0) = -M``, ``dM/dtheta0 = -L0 k``;
+    * enhanced-linear (MERLIN and AFEM) on the outer branches: the limits ``theta1``,
+      ``theta2`` are absolute, so ``lim``, ``c`` and ``psi`` do not move with
+      ``theta0``; from ``E = L0 k [1/2 (lim - theta0)^2 + (lim - theta0)(theta - lim)] + ...``
+      and ``M = L0 k (lim - theta0) + ...`` (the tan / log cos parts free of ``theta0``):
+      ``dE/dtheta0 = -L0 k (theta - theta0)``, ``dM/dtheta0 = -L0 k`` (not ``-K``, which
+      is ``L0 k sec^2 psi`` there); inside the limits, the linear law's;
+    * super-linear: ``dE/dtheta0 = -M = -L0 k sign(d) |d|^(4/3)`` and the exact
+      ``dM/dtheta0 = -4/3 L0 k |d|^(1/3)`` (without the tangent's floor).
+
+    At or beyond the lock of an enhanced-linear law (``|psi| >= pi/2``) the derivatives
+    are returned infinite, as the law is.
+
+    Returns
+    -------
+    dE/dk, dM/dk, dE/dtheta0, dM/dtheta0 : float
+    """
+    e1, m1, _ = hinge_law(code, theta, theta0, 1.0, L0, p1, p2)
+    d = theta - theta0
+    if code == HINGE_SUPER_LINEAR:
+        a = abs(d)
+        return e1, m1, -k * m1, -4.0 / 3.0 * L0 * k * a ** (1.0 / 3.0)
+    if code == HINGE_ENHANCED_LINEAR or code == HINGE_ENHANCED_LINEAR_AFEM:
+        outer, lim, c, psi, cp = _outer_branch(theta, p1, p2)
+        if outer and abs(psi) >= 0.5 * math.pi:
+            return e1, m1, math.inf, math.inf
+    return e1, m1, -L0 * k * d, -L0 * k
+
+
 # ----------------------------------------------------------------------------
 # bars: strain-level laws
 
@@ -346,6 +384,38 @@ def bar_ogden(l, L, A, C0, alpha1, alpha2):
     Egl = (l * l - L * L) / (2.0 * L * L)
     W, S, Et = ogden_strain(Egl, C0, alpha1, alpha2)
     return _green_lagrange_bar(W, S, Et, l, L, A)
+
+
+@numba.njit(cache=True)
+def bar_law_partials(code, l, L, A, E, p1, p2):
+    """Derivatives of the bar law ``code`` in its rest length ``L`` and modulus ``E``.
+
+    Every bar law is linear in its modulus (``E`` of :func:`bar_linear` and
+    :func:`stvenant_strain`, ``C0`` of :func:`ogden_strain`), so ``dU/dE`` and
+    ``dU'/dE`` are the law at ``E = 1``.  In ``L`` (``A``, ``E`` fixed):
+
+    * linear, ``U = E A (l - L)^2 / (2 L)``: ``dU/dL = -E A (l - L)(l + L) / (2 L^2)``,
+      ``dU'/dL = -E A l / L^2``;
+    * Green-Lagrange laws (St-Venant, Ogden), ``U = A L W(Egl)``,
+      ``Egl = (l^2 - L^2) / (2 L^2)``, ``dEgl/dL = -l^2 / L^3``
+      (`_green_lagrange_bar`): ``dU/dL = A (W - S l^2 / L^2)`` and, from
+      ``U' = A S l / L``, ``dU'/dL = -A l / L^2 (S + Et l^2 / L^2)``.
+
+    Returns
+    -------
+    dU/dL, dU'/dL, dU/dE, dU'/dE : float
+        ``U' = dU/dl``.
+    """
+    u1, du1, _ = bar_law(code, l, L, A, 1.0, p1, p2)
+    if code == BAR_LINEAR:
+        return -E * A * (l - L) * (l + L) / (2.0 * L * L), -E * A * l / (L * L), u1, du1
+    Egl = (l * l - L * L) / (2.0 * L * L)
+    if code == BAR_OGDEN:
+        W, S, Et = ogden_strain(Egl, E, p1, p2)
+    else:
+        W, S, Et = stvenant_strain(Egl, E)
+    r = l * l / (L * L)
+    return A * (W - S * r), -A * l / (L * L) * (S + Et * r), u1, du1
 
 
 @numba.njit(cache=True)

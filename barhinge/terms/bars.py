@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..stiffness.laws import BAR_LINEAR, bar_law
+from ..stiffness.laws import BAR_LINEAR, bar_law, bar_law_partials
 from .assembly import stencil_pattern
 
 
@@ -203,6 +203,39 @@ def law_terms(x, bars, rest, area, modulus, code, p1, p2, want_grad, want_hess, 
                         for q in range(3):
                             vals[o + 6 * (3 * a + r) + 3 * c + q] = sign * kk[r, q]
     return total
+
+
+@njit(cache=True)
+def law_partials(x, bars, rest, area, modulus, code, p1, p2, lam, de_rest, de_mod, dg_rest, dg_mod):
+    """Partials of the law bars of `law_terms` in their rest length and modulus, and the
+    mixed derivatives of their gradient along ``lam`` (what `barhinge.sensitivities` needs).
+
+    With ``U_b = U(l; L, A, E)`` and ``dU_b/dx = U'(l) dl/dx`` (module docstring), for every
+    bar b (``A`` fixed):
+
+        lam . d(dU_b/dx)/dL = dU'/dL (dl/dx . lam),   lam . d(dU_b/dx)/dE = dU'/dE (dl/dx . lam)
+
+    with the law's partials of `barhinge.stiffness.laws.bar_law_partials`.
+
+    Parameters
+    ----------
+    x, bars, rest, area, modulus, code, p1, p2
+        As `law_terms`.
+    lam : ndarray, shape (n, 3)
+        Direction of the contraction (the adjoint vector).
+    de_rest, de_mod, dg_rest, dg_mod : ndarray, shape (nb,)
+        ``dU_b/dL``, ``dU_b/dE`` at fixed ``x`` and the two mixed derivatives above (written).
+    """
+    for b in range(bars.shape[0]):
+        i, j = bars[b, 0], bars[b, 1]
+        d0, d1, d2, ln = vector(x, i, j)
+        eL, gL, eE, gE = bar_law_partials(code[b], ln, rest[b], area[b], modulus[b], p1[b], p2[b])
+        s = (d0 * (lam[j, 0] - lam[i, 0]) + d1 * (lam[j, 1] - lam[i, 1])
+             + d2 * (lam[j, 2] - lam[i, 2])) / ln  # dl/dx . lam
+        de_rest[b] = eL
+        de_mod[b] = eE
+        dg_rest[b] = gL * s
+        dg_mod[b] = gE * s
 
 
 @njit(cache=True, inline="always")

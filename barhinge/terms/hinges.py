@@ -30,7 +30,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ..stiffness.laws import HINGE_LINEAR, hinge_law
+from ..stiffness.laws import HINGE_LINEAR, hinge_law, hinge_law_partials
 from .assembly import stencil_pattern
 from .dihedral import add_gradient, fold_angle_gradient, fold_angle_hessian, fold_angle_raw, frame, unwrap
 
@@ -208,6 +208,54 @@ def law_terms(x, hinges, theta_ref, rest_angle, k, length, code, p1, p2, current
                         vals[o + 12 * r + 3 + c] -= gr * a
                         vals[o + 12 * r + c] += gr * a
     return total
+
+
+@njit(cache=True)
+def law_partials(x, hinges, theta_ref, rest_angle, k, length, code, p1, p2, lam, de_k, de_rest,
+                 dg_k, dg_rest):
+    """Partials of the law hinges of `law_terms` in their stiffness and rest angle, and the
+    mixed derivatives of their gradient along ``lam`` (what `barhinge.sensitivities` needs).
+
+    With ``E_h = E_law(theta; theta0, k, L)``, ``theta = pi - rho`` and ``dE_h/dx = -M drho/dx``
+    (module docstring), for every hinge h (fixed length ``L = length[h]``):
+
+        lam . d(dE_h/dx)/dk      = -dM/dk      (drho/dx . lam)
+        lam . d(dE_h/dx)/dtheta0 = -dM/dtheta0 (drho/dx . lam)
+
+    with the law's partials of `barhinge.stiffness.laws.hinge_law_partials`.
+
+    Parameters
+    ----------
+    x, hinges, theta_ref, rest_angle, k, length, code, p1, p2
+        As `law_terms` (its ``current_length`` mode is not covered: the length is fixed).
+    lam : ndarray, shape (n, 3)
+        Direction of the contraction (the adjoint vector).
+    de_k, de_rest : ndarray, shape (nh,)
+        ``dE_h/dk``, ``dE_h/dtheta0`` at fixed ``x`` (written).
+    dg_k, dg_rest : ndarray, shape (nh,)
+        The two mixed derivatives above (written); 0 for a degenerate hinge (a wing
+        collinear with its axis), which `law_terms` gives no force.
+    """
+    loc = np.zeros((4, 3))
+    for h in range(hinges.shape[0]):
+        u, v, wl, wr = hinges[h, 0], hinges[h, 1], hinges[h, 2], hinges[h, 3]
+        fr = frame(x, u, v, wl, wr)
+        theta = math.pi - unwrap(fr[1], theta_ref[h])
+        ek, mk, er, mr = hinge_law_partials(code[h], theta, rest_angle[h], k[h], length[h], p1[h], p2[h])
+        de_k[h] = ek
+        de_rest[h] = er
+        dg_k[h] = 0.0
+        dg_rest[h] = 0.0
+        if not fr[0]:
+            continue
+        loc[:, :] = 0.0
+        add_gradient(loc, 0, 1, 2, 3, 1.0, fr)  # drho/dx on the local nodes (u, v, wl, wr)
+        s = 0.0
+        for c in range(3):
+            s += loc[0, c] * lam[u, c] + loc[1, c] * lam[v, c] + loc[2, c] * lam[wl, c] \
+                + loc[3, c] * lam[wr, c]
+        dg_k[h] = -mk * s
+        dg_rest[h] = -mr * s
 
 
 @njit(cache=True, inline="always")
