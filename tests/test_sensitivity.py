@@ -318,10 +318,9 @@ def test_unconverged_and_mechanism_states_are_refused(miura):
         bh.sensitivity(res, ("fold_angle", int(_fold_edges(scene)[0])), "percent")
 
 
-def test_laws_schedules_and_unknown_terms_are_refused(miura, monkeypatch):
+def test_schedules_and_unknown_terms_are_refused(miura, monkeypatch):
+    """(Laws are differentiated: tests/test_sensitivity_laws.py.)"""
     scene, res = miura
-    with pytest.raises(SensitivityError, match="linear bar and hinge laws"):
-        bh.sensitivity(res, "energy", "percent", scene=dataclasses.replace(scene, laws="enhanced_linear"))
     driven = Model(scene)
     driven.set_targets(np.full(len(driven.hinges), res.percent))
     with pytest.raises(SensitivityError, match="set_targets"):

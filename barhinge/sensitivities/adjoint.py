@@ -33,6 +33,7 @@ import scipy.sparse as sp
 from ..errors import SensitivityError
 from ..linalg.factorization import Cholesky
 from ..linalg.rigid import components_of, minimal_supports
+from ..stiffness import laws as _laws
 from .elements import ELEMENT_PARAMETERS, contract
 from .parameters import chain
 from .quantities import resolve
@@ -73,15 +74,36 @@ def _model_of(result, scene):
         raise SensitivityError(
             f"{src}: the scene's term {unknown[0]!r} has no mixed derivatives written out "
             f"(barhinge.sensitivities.elements covers {', '.join(TERMS)})")
-    if model._bar_laws or model._hinge_laws:
-        raise SensitivityError(
-            f"{src}: the mixed derivatives are written for the linear bar and hinge laws; the "
-            "scene's laws (enhanced-linear, Ogden) are not supported: fold it with laws=None")
     if np.shape(result.positions) != (model.n_nodes, 3):
         raise SensitivityError(f"{src}: the result has {np.shape(result.positions)[0]} nodes, the "
                                f"scene {model.n_nodes}: pass the scene the result was folded from")
     model.hinge_state = np.asarray(result.fold_angles, dtype=np.float64)[model.hinge_edges]
-    return model, model.from_pattern_units(result.positions)
+    x = model.from_pattern_units(result.positions)
+    _floored(model, x)
+    return model, x
+
+
+def _floored(model, x):
+    """Refuse a state where a super-linear hinge's tangent is its floor.
+
+    `barhinge.stiffness.laws.hinge_super_linear`'s tangent is ``k max(4/3 |d|^(1/3), floor)``:
+    within ``|d| < (3 floor / 4)^3`` of its rest angle the model's Hessian is the floor, not
+    the law's exact stiffness (which vanishes at ``d = 0``), so the adjoint's solve would not
+    be that of the equilibrium's derivative."""
+    sl = np.flatnonzero(model.hinge_law == _laws.HINGE_SUPER_LINEAR)
+    if sl.size == 0:
+        return
+    d = np.abs(model.fold_angles(x)[sl] - model.hinge_target[sl])
+    low = d < (0.75 * model.hinge_law_p[sl, 0]) ** 3
+    if low.any():
+        first = int(np.flatnonzero(low)[0])
+        raise SensitivityError(
+            f"{model.source}: {int(low.sum())} super-linear hinge(s) sit closer to their rest angle "
+            f"than (3 floor / 4)^3 = {(0.75 * model.hinge_law_p[sl[first], 0]) ** 3:.3g} rad (the first, "
+            f"on edge {int(model.hinge_edges[sl[first]])}, {d[first]:.3g} rad from it), where the law's "
+            "tangent is its floor, not its exact stiffness 4/3 k |d|^(1/3) (zero at the rest angle): "
+            "the Hessian is not that of the equilibrium, so no derivative is given; give those "
+            "hinges another law (laws={'fold_hinges': ..., 'facet_hinges': ...})")
 
 
 def _certified(result, src: str):
@@ -197,8 +219,9 @@ def sensitivity(result, quantity, wrt, *, scene=None) -> dict:
     SensitivityError
         No scene known; the result is not a certified equilibrium, or is unstable or a
         mechanism (also when the free Hessian turns out not positive definite); a scene
-        with laws or a fold schedule; an unknown quantity or parameter, or one the
-        scene's preset does not have or whose derivative is not written out.
+        with a fold schedule, or a super-linear hinge on its tangent's floor; an unknown
+        quantity or parameter, or one the scene's preset does not have or whose derivative
+        is not written out.
 
     Examples
     --------

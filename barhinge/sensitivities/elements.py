@@ -29,6 +29,19 @@ element, so its mixed derivative is written out:
 (C' symmetric: its nine entries are taken as independent and the derivative symmetrised,
 so that contracting it with a symmetric ``dC'`` gives the change of the gradient.)
 
+Bars and hinges under constitutive laws (`barhinge.Model`'s ``bar_law``, ``hinge_law``,
+`barhinge.stiffness.laws`) contribute ``U'_b(l_b) dl_b/dx`` and ``-M_h(pi - theta_h)
+dtheta_h/dx`` instead, each law evaluated as the Model does it: a bar with ``A = 1`` and
+modulus ``E_b = k_b L_b``, a hinge with length 1, stiffness ``k_h`` and rest dihedral
+``pi - T_h``.  With the law's partials (`barhinge.stiffness.laws.hinge_law_partials`,
+`.bar_law_partials`) and the chain through ``E_b = k_b L_b``:
+
+    dg/dk_b = L_b dU'/dE dl_b/dx           dg/dL_b = (dU'/dL + k_b dU'/dE) dl_b/dx
+    dg/dk_h = -dM/dk dtheta_h/dx           dg/dT_h = dM/dtheta0 dtheta_h/dx
+
+(`barhinge.terms.bars.law_partials`, `barhinge.terms.hinges.law_partials`); on the linear
+laws these are the lines above.
+
 The adjoint method (`barhinge.sensitivities.adjoint`) needs these only contracted with the
 adjoint vector ``lam`` (n, 3): :func:`contract` returns ``lam . dg/de`` for every element
 parameter at once, an O(elements) pass, never the (3n x n_e) matrix.  :func:`energy_partials`
@@ -75,8 +88,39 @@ def _plate_curvature(model, x):
     return k - p["k0"]
 
 
+def _laws(model, x, lam, out_energy, out_mixed):
+    """Overwrite the bar and hinge entries of ``out_energy`` (``dPi/de``) and ``out_mixed``
+    (``lam . dg/de``), either may be None, by those of the model's laws (module doc); a model
+    without laws on bars (hinges) keeps the linear entries for them."""
+    if model._bar_laws:
+        nb = len(model.bars)
+        rest, k = model.bar_rest, model.bar_k
+        e_rest, e_mod, g_rest, g_mod = (np.zeros(nb) for _ in range(4))
+        _bars.law_partials(x, model.bars, rest, np.ones(nb), k * rest, model.bar_law,
+                           model.bar_law_p[:, 0].copy(), model.bar_law_p[:, 1].copy(), lam,
+                           e_rest, e_mod, g_rest, g_mod)
+        # E_b = k_b L_b: d/dk_b = L_b d/dE, d/dL_b|k = d/dL|E + k_b d/dE
+        for out, dl, de in ((out_energy, e_rest, e_mod), (out_mixed, g_rest, g_mod)):
+            if out is not None:
+                out["bar_k"] = rest * de
+                out["bar_rest"] = dl + k * de
+    if model._hinge_laws:
+        nh = len(model.hinges)
+        e_k, e_rest, g_k, g_rest = (np.zeros(nh) for _ in range(4))
+        _hinges.law_partials(x, model.hinges, model.hinge_state, np.pi - model.hinge_target,
+                             model.hinge_k, np.ones(nh), model.hinge_law,
+                             model.hinge_law_p[:, 0].copy(), model.hinge_law_p[:, 1].copy(), lam,
+                             e_k, e_rest, g_k, g_rest)
+        # theta0 = pi - T_h: d/dT_h = -d/dtheta0
+        for out, dk, dr in ((out_energy, e_k, e_rest), (out_mixed, g_k, g_rest)):
+            if out is not None:
+                out["hinge_k"] = dk
+                out["hinge_target"] = -dr
+
+
 def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
-    """``lam . dg/de`` for every element parameter ``e`` of a linear-law `barhinge.Model`.
+    """``lam . dg/de`` for every element parameter ``e`` of a `barhinge.Model`, its bar and
+    hinge laws included.
 
     Parameters
     ----------
@@ -136,6 +180,7 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         gc = np.zeros_like(x)
         model.contact.gradient(x, gc)
         out["contact_kappa"] = float(np.sum(gc * lam)) / model.contact.kappa
+    _laws(model, x, lam, None, out)
     return out
 
 
@@ -145,7 +190,7 @@ def energy_partials(model, x: np.ndarray) -> dict:
     ``1/2 sum_c (alpha - A)^2``, ``-k_t (alpha - A)``, ``-(x - x0)``, ``B = E_c / kappa``,
     ``A0 h tr(E)^2 / 2``, ``A0 h E : E`` (membranes eq. (1)), ``A0 (k - k0) (k - k0)^T / 2``
     (plates eq. (2)) and, for the rest positions in the external work ``-f . (x - x0)``,
-    ``f``."""
+    ``f``; the bars' and hinges' under a law by `_laws`."""
     x = np.ascontiguousarray(x, dtype=np.float64)
     lengths, theta = _state(model, x)
     alpha = np.zeros((len(model.faces), 3))
@@ -173,6 +218,7 @@ def energy_partials(model, x: np.ndarray) -> dict:
     }
     if model.contact is not None:
         out["contact_kappa"] = float(model.contact.energy(x)) / model.contact.kappa
+    _laws(model, x, np.zeros_like(x), out, None)
     return out
 
 
