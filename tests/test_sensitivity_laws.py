@@ -36,7 +36,6 @@ def _miura():
 def _check(adjoint, reference, what):
     adjoint, reference = np.atleast_1d(adjoint), np.atleast_1d(reference)
     err = np.linalg.norm(adjoint - reference) / np.linalg.norm(reference)
-    print(f"{what}: relative error {err:.3g}")
     assert err <= RTOL, f"{what}: relative error {err:.3g} (adjoint {adjoint}, refold {reference})"
     return err
 
