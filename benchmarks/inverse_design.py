@@ -57,6 +57,10 @@ some creases' targets barely move the folded shape.  A dome (a spherical cap, tr
 same day) is not offered: both L-BFGS-B runs ended "ABNORMAL" (line search failed), likely
 because the inner rotation fit has a flat direction for a surface of revolution.
 
+The problem and the fit are `studies.inverse_design.FoldTargetFit` and
+`studies.inverse_design.fit_fold_targets` (the study ``inverse_design`` runs the saddle's two
+fits as its points and checks them); this script prints them.
+
 Run:  .venv/bin/python benchmarks/inverse_design.py [--target perturbed|saddle]
       [--cells 3] [--maxiter N] [--ftol F] [--gtol G]
 """
@@ -65,126 +69,20 @@ from __future__ import annotations
 
 import argparse
 import os
-import time
 
 import numpy as np
-import scipy.optimize
-from scipy.spatial.transform import Rotation
-
-import barhinge as bh
 
 GOAL = 20.0
-SADDLE_C = 0.05  # saddle z = c (x^2 - y^2); the sheet at 50 % fits c = 0.031
-
-
-class Fit:
-    """The fitting problem of the module doc; counts the equilibrium solves."""
-
-    def __init__(self, cells: int, seed: int = 0, target: str = "perturbed"):
-        self.target = target
-        self.mesh = bh.triangulate(bh.patterns.miura(cells, cells, 1.0, 1.0, 1.1))
-        self.creases = np.flatnonzero(np.isin(np.asarray(self.mesh.assignments), ["M", "V"]))
-        self.phi0 = np.asarray(self.mesh.fold_angles, dtype=float)
-        self.i, self.j = np.triu_indices(self.mesh.n_vertices, 1)
-        rng = np.random.default_rng(seed)
-        self.phi_goal = self.phi0[self.creases] + 0.3 * rng.uniform(-1, 1, self.creases.size)
-        goal = self.fold(self.phi_goal).positions
-        self.d_goal = np.linalg.norm(goal[self.i] - goal[self.j], axis=1)
-        self.solves = 0
-        if target != "perturbed":
-            self.mismatch = self.rigid_mismatch
-
-    def fold(self, phi):
-        angles = self.phi0.copy()
-        angles[self.creases] = phi
-        res = bh.fold(bh.Scene(self.mesh.copy(fold_angles=angles), percent=0.5), solver="newton",
-                      tol=1e-11)
-        assert res.converged, res.certificate.reason
-        return res
-
-    def mismatch(self, pos):
-        """Sum of squared distance errors (pattern units^2) and its gradient (n, 3)."""
-        diff = pos[self.i] - pos[self.j]
-        dist = np.linalg.norm(diff, axis=1)
-        w = (2 * (dist - self.d_goal) / dist)[:, None] * diff
-        grad = np.zeros_like(pos)
-        np.add.at(grad, self.i, w)
-        np.add.at(grad, self.j, -w)
-        return float(((dist - self.d_goal) ** 2).sum()), grad
-
-    def surface(self, x, y):
-        """Target height q(x, y) and its partial derivatives, pattern units, centred sheet."""
-        return SADDLE_C * (x**2 - y**2), 2 * SADDLE_C * x, -2 * SADDLE_C * y
-
-    def surface_mismatch(self, pos):
-        """min over h of sum_k (z_k - q(x_k - xbar, y_k - ybar) - h)^2 and its gradient (n, 3).
-
-        Vertical distance to the surface z = q + h; the free height h is eliminated in
-        closed form (h = mean residual), so the value does not change when the sheet is
-        translated in any direction.  Gradient by the envelope theorem (d/dh = 0)."""
-        c = pos - pos.mean(axis=0)
-        q, qx, qy = self.surface(c[:, 0], c[:, 1])
-        e = c[:, 2] - q
-        e -= e.mean()
-        grad = np.empty_like(pos)
-        grad[:, 2] = 2 * e
-        grad[:, 0] = -2 * (e * qx - (e * qx).mean())
-        grad[:, 1] = -2 * (e * qy - (e * qy).mean())
-        return float(e @ e), grad
-
-    def rigid_mismatch(self, pos):
-        """`surface_mismatch` minimised also over the sheet's rotation about its node mean.
-
-        Invariant to every rigid motion of the sheet, which `barhinge.sensitivity` needs:
-        it holds the rigid modes by supports chosen at the folded state, the fold from
-        flat by others, so a quantity that sees rotations gets the gradient of another
-        function.  Inner fit: rotation vector w by `scipy.optimize.least_squares` from
-        w = 0 to xtol 1e-14; gradient by the envelope theorem: grad(R c) R."""
-        c = pos - pos.mean(axis=0)
-
-        def residual(w):
-            p = c @ Rotation.from_rotvec(w).as_matrix().T
-            q = self.surface(p[:, 0], p[:, 1])[0]
-            e = p[:, 2] - q
-            return e - e.mean()
-
-        w = scipy.optimize.least_squares(residual, np.zeros(3), method="lm", xtol=1e-14,
-                                         ftol=1e-15, gtol=1e-15).x
-        R = Rotation.from_rotvec(w).as_matrix()
-        value, grad = self.surface_mismatch(c @ R.T)
-        return value, grad @ R
-
-    def with_adjoint(self, phi):
-        self.solves += 1
-        res = self.fold(phi)
-        d = bh.sensitivity(res, self.mismatch, "fold_targets")["fold_targets"]
-        return self.mismatch(res.positions)[0], d[self.creases]
-
-    def without(self, phi):
-        self.solves += 1
-        return self.mismatch(self.fold(phi).positions)[0]
 
 
 def run(cells: int, maxiter: int, target: str = "perturbed", ftol: float = 1e-15,
         gtol: float = 1e-10) -> dict:
-    out = {}
-    options = dict(maxiter=maxiter, ftol=ftol, gtol=gtol)
-    for label, jac in (("adjoint", True), ("differences", None)):
-        fit = Fit(cells, target=target)
-        fun = fit.with_adjoint if jac else fit.without
-        x0 = fit.phi0[fit.creases]
-        # surfaces: each target kept within its assignment's range (0..pi valley, -pi..0
-        # mountain); unbounded, the first line search folds creases past 180 deg.
-        bounds = None if target == "perturbed" else [(0, np.pi) if v > 0 else (-np.pi, 0) for v in x0]
-        t = time.process_time()
-        r = scipy.optimize.minimize(fun, x0, jac=jac, method="L-BFGS-B", bounds=bounds,
-                                    options=options)
-        out[label] = dict(cpu=time.process_time() - t, solves=fit.solves, nit=r.nit, fun=r.fun,
-                          message=str(r.message), success=bool(r.success),
-                          x=r.x, goal_error=float(np.abs(r.x - fit.phi_goal).max()),
-                          n=fit.creases.size, at_bounds=int(0 if bounds is None else
-                                                             np.sum(np.isclose(np.abs(r.x), np.pi) | (np.abs(r.x) < 1e-9))), start=fit.mismatch(fit.fold(fit.phi0[fit.creases]).positions)[0])
-    return out
+    """Both fits, same options: {"adjoint": ..., "differences": ...} of
+    `studies.inverse_design.fit_fold_targets`."""
+    from studies.inverse_design import fit_fold_targets
+
+    return {label: fit_fold_targets(cells, target, label, maxiter=maxiter, ftol=ftol, gtol=gtol)
+            for label in ("adjoint", "differences")}
 
 
 def main(argv=None):
@@ -216,7 +114,7 @@ def main(argv=None):
         print(f"{label:12s} stopped: {r['message']}; {r['at_bounds']} targets at a bound")
     ratio = f["solves"] / a["solves"]
     print(f"\nsolves ratio {ratio:.1f}x ({'meets' if ratio >= GOAL else 'MISSES'} the {GOAL:g}x goal); "
-          f"the two fitted targets differ by at most {np.abs(a['x'] - f['x']).max():.3e} rad")
+          f"the two fitted targets differ by at most {np.abs(np.subtract(a['x'], f['x'])).max():.3e} rad")
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ STUDY_MODULES: tuple[str, ...] = (
     "studies.corpus",
     "studies.contact",
     "studies.sensitivity_check",
+    "studies.inverse_design",
 )
 
 #: Sources that version a study's point cache unless it sets ``CACHE_DEPENDS``.
