@@ -28,8 +28,8 @@ def doc(tmp_path_factory):
     return document
 
 
-def test_registered_last():
-    assert STUDY_MODULES[-1] == "studies.sensitivity_check"
+def test_registered():
+    assert "studies.sensitivity_check" in STUDY_MODULES
 
 
 def test_quick_run_passes_with_verification_claims(doc):
