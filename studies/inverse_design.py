@@ -33,7 +33,8 @@ Classification of the claims.  A fit reaching its target and its optimiser's own
 are checks of the method on the model (verification).  The gradient each fit used is
 checked at its optimum against central differences of *refolded* equilibria
 (`barhinge.sensitivities.refold`: Newton from the base state to a relative residual of
-1e-12, Richardson extrapolation of ``h`` and ``h/2``, their difference as the step study),
+1e-12 for the Miura design, 1e-11 at the saddle and 1e-8 for the strip, where 1e-12
+stagnates; Richardson extrapolation of ``h`` and ``h/2``, their difference as the step study),
 which share the model's energy but not its derivative code: verification.  The saddle's
 solve counts against finite differences are performance (counts, not wall times, so the
 points may run in parallel; the CPU seconds are reported, not claimed).  The calibrated
@@ -572,8 +573,8 @@ def run(config: dict, map_points) -> dict:
                 text="least_squares (its own status: converged) fits the sector angle, panel ratio and "
                      "fold percent of a 2 x 2 Miura-ori to the Poisson ratio, aspect ratio and folded size "
                      f"of the design {mt['goal'][0]:g} deg, {mt['goal'][1]:g}, {100 * mt['goal'][2]:g} % "
-                     "from a start 5 deg, 0.5 and 10 % away, and recovers that design to this largest "
-                     "relative error per unknown"),
+                     f"from the start {mt['start'][0]:g} deg, {mt['start'][1]:g}, {100 * mt['start'][2]:g} %, "
+                     "and recovers that design to this largest relative error per unknown"),
             Claim.at_most(
                 "miura_targets_met", float(np.abs(m3["miss"]).max()), mt["miss_tol"], kind="verification",
                 text="at the three-target fit, nu, ln(L/S) and ln S meet their targets to this largest "
@@ -681,7 +682,7 @@ def report(doc: dict, out_dir: Path) -> None:
         f"Gradient at the adjoint fit's optimum (||a|| = {fmt(g['norm'], 4)}; targets at a bound keep "
         f"a nonzero gradient), h = {doc['config']['saddle_check']['h']} rad:\n\n" + grad_table + "\n\n"
         "## Calibration: the crease length scale against the shell\n\n"
-        f"Hinged strip 1 x 0.25, {c.get('cells', doc['config']['calibration']['cells'])} cells, shell levels "
+        f"Hinged strip 1 x 0.25, {doc['config']['calibration']['cells']} cells, shell levels "
         f"{doc['config']['calibration']['levels']}: L* {fmt(c['start'])} -> {fmt(c['crease_length_scale'], 6)}; "
         f"compliance error {fmt(c['error_start'], 4)} -> {fmt(c['error_fitted'], 2)} in {c['solves']} "
         f"equilibrium solves; the shell's own error estimate {fmt(c['shell_error'], 2)}, its compliance "
