@@ -146,7 +146,12 @@ class _FreeBlock:
 _BLOCKS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def sensitivity(result, quantity, wrt, *, scene=None) -> dict:
+#: ``frame=`` of `sensitivity`: how Origami Simulator's normalised frame takes a move of the
+#: flat sheet (`barhinge.sensitivities.rest_geometry`).
+FRAMES = ("follow", "held")
+
+
+def sensitivity(result, quantity, wrt, *, scene=None, frame: str = "follow") -> dict:
     """Total derivative of a scalar quantity of an equilibrium with respect to scene parameters.
 
     For a certified, stable equilibrium, the derivative of ``quantity`` along the family of
@@ -172,6 +177,14 @@ def sensitivity(result, quantity, wrt, *, scene=None) -> dict:
     scene : barhinge.Scene or barhinge.Model, optional
         The scene the result was folded from; default ``result.scene``.  A `Model` of it
         saves rebuilding one (its hinge branches are set to the result's).
+    frame : {"follow", "held"}
+        Only for ``"vertices"`` under `barhinge.OrigamiSimulator`'s normalised frame (model
+        positions ``(pattern - centre) / radius``, the bounding box's centre and the bounding
+        sphere's radius): ``"follow"`` (default) differentiates through the frame, which moves
+        with the extreme nodes that set it, as a refold of the moved pattern does (refused
+        where two nodes tie for an extreme: there the frame has no derivative); ``"held"``
+        holds the centre and radius at the result's (`barhinge.sensitivities.rest_geometry`).
+        Other presets have no such frame: both give the same.
 
     Returns
     -------
@@ -210,9 +223,13 @@ def sensitivity(result, quantity, wrt, *, scene=None) -> dict:
     ['fold_targets', 'percent']
     """
     names = [wrt] if isinstance(wrt, str) else list(wrt)
+    if frame not in FRAMES:
+        raise SensitivityError(f"sensitivity: frame {frame!r} unknown; use 'follow' (through Origami "
+                               "Simulator's normalised frame) or 'held' (the frame held)")
     model, x = _model_of(result, scene)
     cert = _certified(result, model.source)
-    free = np.flatnonzero(~_gauge(model, x).reshape(-1))
+    fixed = _gauge(model, x)
+    free = np.flatnonzero(~fixed.reshape(-1))
     g = model.gradient(x).reshape(-1)
     scale = cert.force_scale if cert.force_scale > 0 else 1.0
     residual = float(np.abs(g[free]).max(initial=0.0)) / scale
@@ -236,8 +253,11 @@ def sensitivity(result, quantity, wrt, *, scene=None) -> dict:
     mixed = contract(model, x, lam)
     d = {e: q.de.get(e, 0.0) - mixed[e] for e in ELEMENT_PARAMETERS}
     if "vertices" in names:
-        # the supports' positions x0 + u move with the rest nodes: dq/dx_c - lam . K_fc
+        # the fixed components' values move with the rest nodes (the supports' x0 + u) or with
+        # the model frame (the automatic ones): dq/dx_c - lam . K_fc
         user = np.asarray(model.fixed_dofs, bool).reshape(-1, 3)
-        k_lam = (model.hessian(x) @ lam.reshape(-1)).reshape(-1, 3) if user.any() else 0.0
+        k_lam = (model.hessian(x) @ lam.reshape(-1)).reshape(-1, 3) if fixed.any() else 0.0
         d["prescribed"] = np.where(user, q.dx - k_lam, 0.0)
+        d["held"] = np.where(fixed & ~user, q.dx - k_lam, 0.0)
+        d.update(state=x, quantity=q, frame=frame)
     return {name: chain(model, name, d) for name in names}

@@ -23,8 +23,17 @@ element, so its mixed derivative is written out:
     dg/dk_h = (theta_h - T_h) dtheta_h/dx  dg/dT_h = -k_h dtheta_h/dx
     dg/dk_t = sum_c (alpha - A) dalpha/dx  dg/dA_tc = -k_t dalpha_tc/dx
     dg/dkappa = g_contact / kappa          dg/df = -I
+    dg/ddmin = (3 g_contact - H_contact x) / dmin
     dg/dlambda'_m = A0 h tr(E) dtr(E)/dx   dg/dmu_m = 2 A0 h E : dE/dx
     dg/dC'_jl = A0 sym(dk_j/dx (k - k0)_l)
+
+The contact distance ``dmin`` (the barrier's range ``dhat = DHAT dmin`` with it) enters the
+barrier's pairs only through ``d^2 - dmin^2`` and ``2 dmin dhat + dhat^2``, so at fixed kappa
+``E_c(a x; a dmin) = a^4 E_c(x; dmin)`` (IPC's barrier is homogeneous of degree 2 in those
+two, `barhinge.contact.barrier` eq. 6) and, by Euler's theorem on homogeneous functions,
+``x . g_c + dmin dE_c/ddmin = 4 E_c``; differentiated in x, ``H_c x + dmin dg_c/ddmin = 3 g_c``.
+That holds while no edge-edge pair is mollified (IPC eq. 17, whose threshold follows the rest
+edges; `barhinge.sensitivities.rest_geometry` refuses such states).
 
 (C' symmetric: its nine entries are taken as independent and the derivative symmetrised,
 so that contracting it with a symmetric ``dC'`` gives the change of the gradient.)
@@ -92,7 +101,7 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
     dict
         ``"bar_k"``, ``"bar_rest"`` (nb,), ``"hinge_k"``, ``"hinge_target"`` (nh,),
         ``"face_k"`` (nf,), ``"face_rest"`` (nf, 3), ``"loads"`` (n, 3),
-        ``"contact_kappa"`` (float; 0 without the contact term), ``"mem_lam"``,
+        ``"contact_kappa"``, ``"contact_dmin"`` (floats; 0 without the contact term), ``"mem_lam"``,
         ``"mem_mu"`` (nm,) and ``"plate_moduli"`` (np, 3, 3) (empty without the
         continuum terms): each ``lam . dg/de`` (module doc), shaped like its parameter;
         and ``"x0"`` (n, 3), zero: the gradient depends on the rest positions only
@@ -124,6 +133,7 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         "face_rest": -model.face_k[:, None] * df,
         "loads": -lam,
         "contact_kappa": 0.0,
+        "contact_dmin": 0.0,
         "x0": np.zeros_like(x),
         # lam . dg/dlambda' = A0 h tr(E) tr(dE), lam . dg/dmu = 2 A0 h E : dE (module doc)
         "mem_lam": ah * strain[:, :2].sum(axis=1) * dstrain[:, :2].sum(axis=1),
@@ -136,6 +146,9 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         gc = np.zeros_like(x)
         model.contact.gradient(x, gc)
         out["contact_kappa"] = float(np.sum(gc * lam)) / model.contact.kappa
+        # lam . dg/ddmin = lam . (3 g_c - H_c x) / dmin (module doc, Euler)
+        hx = (model.contact.hessian(x, model.n_nodes) @ x.reshape(-1)).reshape(-1, 3)
+        out["contact_dmin"] = float(np.sum(lam * (3.0 * gc - hx))) / model.contact.dmin
     return out
 
 
@@ -143,6 +156,7 @@ def energy_partials(model, x: np.ndarray) -> dict:
     """``dPi/de`` at fixed positions ``x`` (n, 3, model units), keys and shapes of
     :func:`contract`: ``1/2 (l - L)^2``, ``-k (l - L)``, ``1/2 (theta - T)^2``, ``-k (theta - T)``,
     ``1/2 sum_c (alpha - A)^2``, ``-k_t (alpha - A)``, ``-(x - x0)``, ``B = E_c / kappa``,
+    ``(4 E_c - x . g_c) / dmin`` (module doc, Euler),
     ``A0 h tr(E)^2 / 2``, ``A0 h E : E`` (membranes eq. (1)), ``A0 (k - k0) (k - k0)^T / 2``
     (plates eq. (2)) and, for the rest positions in the external work ``-f . (x - x0)``,
     ``f``."""
@@ -166,16 +180,21 @@ def energy_partials(model, x: np.ndarray) -> dict:
         "face_rest": -model.face_k[:, None] * st,
         "loads": -(x - model.x0),
         "contact_kappa": 0.0,
+        "contact_dmin": 0.0,
         "x0": np.array(model.loads, dtype=np.float64),
         "mem_lam": 0.5 * ah * strain[:, :2].sum(axis=1) ** 2,
         "mem_mu": ah * (strain[:, 0] ** 2 + strain[:, 1] ** 2 + 2.0 * strain[:, 2] ** 2),
         "plate_moduli": 0.5 * model.plate["area"][:, None, None] * dk[:, :, None] * dk[:, None, :],
     }
     if model.contact is not None:
-        out["contact_kappa"] = float(model.contact.energy(x)) / model.contact.kappa
+        energy = float(model.contact.energy(x))
+        gc = np.zeros_like(x)
+        model.contact.gradient(x, gc)
+        out["contact_kappa"] = energy / model.contact.kappa
+        out["contact_dmin"] = (4.0 * energy - float(np.sum(x * gc))) / model.contact.dmin
     return out
 
 
 #: The element parameters of :func:`contract` and :func:`energy_partials`.
 ELEMENT_PARAMETERS = ("bar_k", "bar_rest", "hinge_k", "hinge_target", "face_k", "face_rest",
-                      "loads", "contact_kappa", "x0", "mem_lam", "mem_mu", "plate_moduli")
+                      "loads", "contact_kappa", "contact_dmin", "x0", "mem_lam", "mem_mu", "plate_moduli")

@@ -25,7 +25,11 @@ a callable ``quantity(positions) -> (value, gradient)``
     ``dq/dx = gradient / scale``.
 
 Only the energy, the compliance and a displacement depend on the element parameters (the
-rest positions among them) at fixed positions.
+rest positions among them) at fixed positions.  A position, a displacement and a callable are
+measured in the pattern's unit (``Quantity.pattern_units``): at fixed model positions they
+also depend on the model frame, ``x / scale + center``, which moves with the flat sheet's
+extreme nodes under `barhinge.OrigamiSimulator`'s normalised frame
+(`barhinge.sensitivities.rest_geometry`).
 """
 
 from __future__ import annotations
@@ -52,12 +56,16 @@ class Quantity:
         ``dq/dx`` in model units.
     de : dict
         ``dq/de`` at fixed x for the element parameters it depends on (missing: 0).
+    pattern_units : bool
+        Whether it is a function of the positions in pattern units, ``x / scale + center``
+        (module doc); else of the model's positions (or of neither unit: a fold angle).
     """
 
     name: str
     value: float
     dx: np.ndarray
     de: dict = field(default_factory=dict)
+    pattern_units: bool = False
 
 
 def _node_component(model, spec, what):
@@ -101,7 +109,8 @@ def _callable(model, x, fn) -> Quantity:
     if grad.shape != x.shape or not np.isfinite(grad).all() or not np.isfinite(value):
         raise SensitivityError(f"quantity {fn!r}: its gradient has shape {grad.shape} (expected "
                                f"{x.shape}, finite) or its value is not finite")
-    return Quantity(getattr(fn, "__name__", "quantity"), float(value), grad / model.scale)
+    return Quantity(getattr(fn, "__name__", "quantity"), float(value), grad / model.scale,
+                    pattern_units=True)
 
 
 def resolve(model, x: np.ndarray, spec) -> Quantity:
@@ -124,7 +133,8 @@ def resolve(model, x: np.ndarray, spec) -> Quantity:
         dx[node, comp] = 1.0 / model.scale
         de = {"x0": -dx} if spec[0] == "displacement" else {}
         value = pos - rest if spec[0] == "displacement" else pos
-        return Quantity(f"{spec[0]} of node {node}, component {comp}", float(value), dx, de)
+        return Quantity(f"{spec[0]} of node {node}, component {comp}", float(value), dx, de,
+                        pattern_units=True)
     raise SensitivityError(
         f"quantity {spec!r} unknown; use 'energy', 'compliance', ('fold_angle', edge), "
         "('position', node, component), ('displacement', node, component) or a callable "

@@ -107,8 +107,12 @@ def refold(scene, result, name: str, delta, tol: float = 1e-12):
     sol = newton.iterate(model, tol=tol, x_init=x_base)
     model.track(sol.x)
     user = np.asarray(model.fixed_dofs, bool)
-    held = minimal_supports(x_base, user, components_of(model.n_nodes, model.bars)
-                            if len(model.bars) else None)
+    # the components are chosen where the adjoint chooses them, at the state in the base
+    # scene's model frame: a frame that moves with the vertices (Origami Simulator's
+    # normalised one) must not change the choice between the steps of a difference
+    centre, scale = scene.stiffness.frame(scene.mesh.vertices_3d)
+    held = minimal_supports((np.asarray(result.positions) - centre) * scale, user,
+                            components_of(model.n_nodes, model.bars) if len(model.bars) else None)
     return model, align(sol.x, x_base, held)
 
 

@@ -21,12 +21,46 @@ Moving a rest node ``X_i`` moves every element parameter of the elements around 
   is added by `barhinge.sensitivities.adjoint`).
 
 The face springs' constant, the fold hinges' full targets and the loads do not depend on
-the rest geometry.  Origami Simulator's normalised frame (centre and radius of the bounding
-sphere, set by the extreme nodes) and the contact barrier's stiffness (the median bar
-stiffness) are not differentiated: such scenes raise `barhinge.errors.SensitivityError`,
-as do panel meshes (N5B8 areas and spokes) and the continuum panel terms (the rest shapes of
-their membrane and plate elements, `barhinge.terms.membranes.rest_shape`,
-`barhinge.terms.plates.build_patches`).
+the rest geometry.
+
+Contact (`barhinge.contact.barrier`): its pairs are locally constant and its energy depends
+on the positions, not on the rest nodes, except through the stiffness
+``kappa = kappa_for(k_med, dmin, dhat)``, proportional to the median bar stiffness ``k_med``
+(`numpy.median`: the middle one of an odd count, the mean of the two middle ones of an even
+count), so ``dkappa/dX = kappa / k_med dk_med/dX`` with ``dk_med/dX`` that of the middle
+bar(s): a weight ``dq/dkappa kappa / k_med`` (halved for an even count) on their stiffness.
+Where another bar's stiffness ties with a middle one (to `TIE` relative; equal bars of a
+regular pattern), the median has only one-sided derivatives, and so has the equilibrium:
+refused.  So is a state with a mollified edge-edge pair (two nearly parallel edges, IPC
+eq. 17: its threshold follows the rest edges, not differentiated here), and contact on a
+scene without the ``"bars"`` term (whose median is of bars the model does not hold).
+
+Origami Simulator's normalised frame (`barhinge.OrigamiSimulator.frame`): model positions
+``X = (P - c) s`` of the pattern's ``P``, with ``c`` the bounding box's centre,
+``c_k = (max_i P_ik + min_i P_ik) / 2``, and ``s = 1 / R``, ``R = max_i |P_i - c|`` the bounding
+sphere's radius.  With ``frame="follow"`` (`barhinge.sensitivity`) the derivative goes
+through the frame, as a refold of the moved pattern does: at fixed ``X`` the quantity still
+depends on ``c`` and ``s`` through
+
+* the automatic supports, held at the result's positions in pattern units, so at
+  ``x_h = (p_h - c) s`` in the model: ``dx_h = -s dc + x_h ds / s``;
+* the supports' prescribed displacements, ``u s``, and the contact distance,
+  ``dmin = thickness s`` (``dkappa/ddmin = -2 kappa / dmin``, and the barrier's own
+  ``dq/ddmin`` of `barhinge.sensitivities.elements`);
+* a quantity in pattern units (`barhinge.sensitivities.quantities`), ``x / s + c``.
+
+So ``dq = sum_i dq/dX_i . dX_i + A . dc + B ds`` with ``dX_i = s dP_i - s dc + X_i ds / s``,
+and ``dc_k = (dP_(max_k),k + dP_(min_k),k) / 2``, ``ds = -s^2 u . (dP_m - dc)`` with ``m``
+the farthest node, ``u = (P_m - c) / R``: the derivative flows to the extreme nodes.  Where
+two nodes tie for a bounding-box extreme or for the farthest (to `TIE` of the radius; any
+rectangular sheet) the frame, hence the equilibrium in pattern units, has only one-sided
+derivatives there: refused, naming the nodes; ``frame="held"`` gives the derivative with
+``c`` and ``s`` held at the result's (the model of the result's frame with its rest nodes
+moved: what a refold of ``(P - c) s`` with ``normalise=False`` differentiates).
+
+Panel meshes (N5B8 areas and spokes) and the continuum panel terms (the rest shapes of their
+membrane and plate elements, `barhinge.terms.membranes.rest_shape`,
+`barhinge.terms.plates.build_patches`) raise `barhinge.errors.SensitivityError`.
 """
 
 from __future__ import annotations
@@ -37,6 +71,10 @@ from numba import njit
 from ..errors import SensitivityError
 from ..terms import dihedral as _dihedral
 from ..terms import faces as _faces
+
+#: Relative gap below which two bar stiffnesses (the median) or two extreme coordinates or
+#: radii (the normalised frame) are taken to tie (module doc): rounding of equal lengths.
+TIE = 1e-9
 
 
 @njit(cache=True)
@@ -123,6 +161,98 @@ def _physical_facets(model, x, w, out):
     _scatter(out, h[:, [0, 1, 3]], coef, g_r)
 
 
+def _median_weights(model) -> np.ndarray:
+    """``dk_med/dk_b`` (nb,) of the median bar stiffness (module doc): 1 on the middle bar of an
+    odd count, 1/2 on the two middle ones of an even count; refuses a tie at the median."""
+    k = model.bar_k
+    n = len(k)
+    order = np.argsort(k, kind="stable")
+    ks = k[order]
+    mid = [n // 2] if n % 2 else [n // 2 - 1, n // 2]
+    # a neighbour of the middle rank(s) at the same stiffness could take its place
+    for lo, hi in ((mid[0] - 1, mid[0]), (mid[-1], mid[-1] + 1)):
+        if 0 <= lo and hi < n and ks[hi] - ks[lo] <= TIE * ks[hi]:
+            raise SensitivityError(
+                f"{model.source}: wrt 'vertices' with the contact term: its stiffness follows the "
+                f"median bar stiffness, and bars {int(order[lo])} and {int(order[hi])} tie there "
+                f"({ks[lo]:.12g}, {ks[hi]:.12g}), where the median has only one-sided derivatives; "
+                "move a vertex off the tie (equal bars of a regular pattern), or drop 'contact'")
+    w = np.zeros(n)
+    w[order[mid]] = 1.0 / len(mid)
+    return w
+
+
+def _contact_bar_weights(model, d) -> np.ndarray:
+    """``dq/dkappa dkappa/dk_b`` (nb,): the contact stiffness's share of the bar weights
+    (module doc), after refusing what is not differentiated (module doc)."""
+    term = model.contact
+    if not len(model.bars):
+        raise SensitivityError(f"{model.source}: wrt 'vertices' with the contact term on a scene "
+                               "without 'bars' (the barrier's stiffness follows the median bar) is "
+                               "not written out; add 'bars' to the terms")
+    x = np.ascontiguousarray(d["state"])
+    mesh = term.mesh
+    for pair in term.collisions(x).ee_collisions:
+        a0, a1, b0, b1 = (x[i] for i in pair.vertex_ids(mesh.edges, mesh.faces))
+        cross = np.cross(a1 - a0, b1 - b0)
+        if float(cross @ cross) < pair.eps_x:
+            raise SensitivityError(
+                f"{model.source}: wrt 'vertices' with the contact term: edges {pair.edge0_id} and "
+                f"{pair.edge1_id} of the contact set are nearly parallel, where IPC's mollifier "
+                "(its threshold follows the rest edge lengths) is not differentiated; ask for "
+                "another parameter, or fold to a state whose layers' edges cross")
+    k_med = float(np.median(model.bar_k))
+    return d["contact_kappa"] * term.kappa / k_med * _median_weights(model)
+
+
+def _unique_extreme(model, values, what: str, scale: float) -> int:
+    """The node at the largest of ``values`` (n,), refusing a tie (to `TIE` x ``scale``)."""
+    i = int(np.argmax(values))
+    ties = np.flatnonzero(values >= values[i] - TIE * scale)
+    if ties.size > 1:
+        raise SensitivityError(
+            f"{model.source}: wrt 'vertices' through OrigamiSimulator's normalised frame: nodes "
+            f"{', '.join(map(str, ties[:4].tolist()))}{' ...' if ties.size > 4 else ''} tie for "
+            f"{what}, so the frame (its centre and radius) has only one-sided derivatives there; "
+            "ask for frame='held' (the centre and radius held), or fold with "
+            "OrigamiSimulator(normalise=False)")
+    return i
+
+
+def _frame_pullback(model, d, g) -> np.ndarray:
+    """``dq/dP`` (n, 3, pattern units) through the normalised frame, less its ``s dq/dX`` part,
+    from ``g`` = dq/dX (n, 3, model units) at the frame held (module doc)."""
+    s = model.scale
+    X, x, q = model.x0, d["state"], d["quantity"]
+    held = d["held"]
+    # dq = A . dc + B ds at fixed X (module doc)
+    a = -s * g.sum(axis=0) - s * held.sum(axis=0)
+    b = (float(np.sum(g * X)) + float(np.sum(held * x))
+         + float(np.sum(d["prescribed"] * model.prescribed))) / s
+    if q.pattern_units:
+        dx0 = np.asarray(q.de.get("x0", 0.0))
+        a = a + s * (q.dx + dx0).sum(axis=0)
+        b -= (float(np.sum(q.dx * x)) + float(np.sum(dx0 * X))) / s
+    if model.contact is not None:
+        # dmin = thickness s, kappa proportional to dmin^-2
+        b += (model.contact.dmin * d["contact_dmin"] - 2.0 * model.contact.kappa * d["contact_kappa"]) / s
+    P = model.to_pattern_units(X)
+    c = model.center
+    radius = 1.0 / s
+    dist = np.linalg.norm(P - c, axis=1)
+    m = _unique_extreme(model, dist, "the farthest from the centre (the radius)", radius)
+    u = (P[m] - c) / radius
+    # ds = -s^2 u . (dP_m - dc): A . dc + B ds = (A + B s^2 u) . dc - B s^2 u . dP_m
+    a_eff = a + b * s * s * u
+    out = np.zeros_like(g)
+    out[m] -= b * s * s * u
+    for k in range(model.mesh.vertices.shape[1]):
+        for sign, what in ((1.0, "largest"), (-1.0, "smallest")):
+            i = _unique_extreme(model, sign * P[:, k], f"the {what} {'xyz'[k]}", radius)
+            out[i, k] += 0.5 * a_eff[k]
+    return out
+
+
 def has_panels(model) -> bool:
     """Whether the model's mesh has multi-triangle panels (`barhinge.meshing.panels`)."""
     panel = model.mesh.metadata.get("barhinge:face_panel")
@@ -134,16 +264,8 @@ def pullback(model, d: dict) -> np.ndarray:
     supports' prescribed positions ``d["prescribed"]`` included."""
     preset = model.scene.stiffness
     kind = type(preset).__name__
-    if kind == "OrigamiSimulator" and preset.normalise:
-        raise SensitivityError(
-            f"{model.source}: wrt 'vertices' under OrigamiSimulator's normalised frame (its "
-            "centre and radius follow the extreme nodes) is not written out; use "
-            "OrigamiSimulator(normalise=False) or PhysicalStiffness")
     if kind not in ("OrigamiSimulator", "PhysicalStiffness"):
         raise SensitivityError(f"{model.source}: wrt 'vertices' of a {kind} preset is not written out")
-    if model.contact is not None:
-        raise SensitivityError(f"{model.source}: wrt 'vertices' with the contact term (its stiffness "
-                               "follows the median bar) is not written out; drop 'contact'")
     if model.continuum_terms:
         raise SensitivityError(
             f"{model.source}: wrt 'vertices' with the continuum panel terms "
@@ -163,14 +285,17 @@ def pullback(model, d: dict) -> np.ndarray:
     fold = model.hinge_is_fold
     hinge_angle_pullback(x, model.hinges, np.where(fold, 0.0, d["hinge_target"]), out)
     wk = d["hinge_k"]
+    wb = d["bar_k"] if model.contact is None else d["bar_k"] + _contact_bar_weights(model, d)
+    length = np.linalg.norm(x[model.hinges[:, 1]] - x[model.hinges[:, 0]], axis=1)
     if kind == "OrigamiSimulator":
-        _length_pullback(x, model.bars, -d["bar_k"] * model.bar_k / model.bar_rest, out)
-        length = np.linalg.norm(x[model.hinges[:, 1]] - x[model.hinges[:, 0]], axis=1)
+        _length_pullback(x, model.bars, -wb * model.bar_k / model.bar_rest, out)
         _length_pullback(x, model.hinges[:, :2], wk * model.hinge_k / length, out)
+        if preset.normalise and d["frame"] == "follow":
+            # chain multiplies by the scale: the frame's part in model units (module doc)
+            out += _frame_pullback(model, d, out) / model.scale
         return out
     if len(model.bars):
-        _physical_bars(model, x, d["bar_k"], out, preset)
-    length = np.linalg.norm(x[model.hinges[:, 1]] - x[model.hinges[:, 0]], axis=1)
+        _physical_bars(model, x, wb, out, preset)
     _length_pullback(x, model.hinges[:, :2], np.where(fold, wk * model.hinge_k / length, 0.0), out)
     _physical_facets(model, x, np.where(fold, 0.0, wk), out)
     return out
