@@ -422,7 +422,7 @@ def test_the_command_line_writes_a_page_coloured_by_the_vertex_derivative(tmp_pa
     with pytest.warns(bh.examples.ShippedExampleWarning):
         scene = bh.Scene(bh.triangulate(bh.load("flappingBird.svg")), percent=0.5)
     res = bh.fold(scene, tol=1e-8)
-    norms = vertex_sensitivity(res, ("fold_angle", 45), 1e-8)
+    norms = vertex_sensitivity(res, ("fold_angle", 45))
     assert entry["hi"] == pytest.approx(norms.max(), rel=1e-9) and norms.max() > 0
     # the map's bytes are the norms over [lo, hi] (one byte each)
     stored = np.frombuffer(base64.b64decode(entry["data"][0]), dtype=np.uint8)
@@ -449,8 +449,9 @@ def test_the_command_line_html_needs_an_html_name(tmp_path, capsys):
 
 
 def test_the_command_line_html_reports_an_unsupported_vertex_derivative(tmp_path, capsys, monkeypatch):
-    """A panel (N5B8) mesh and the contact term have no vertex derivative: the page is not written,
-    the error says why (and the derivative table before it is printed as without --html)."""
+    """A panel (N5B8) mesh, and the contact term where its median bar ties, have no vertex
+    derivative: the page is not written, the error says why (and the derivative table before
+    it is printed as without --html)."""
     from barhinge.cli import main
 
     triangulate = bh.triangulate
@@ -459,7 +460,8 @@ def test_the_command_line_html_reports_an_unsupported_vertex_derivative(tmp_path
     rc = main(["sensitivity", "flappingBird.svg", "--percent", "0.5", "--edge", "45", "--html", str(out)])
     assert rc == 2 and not out.exists()
     assert "panel mesh" in capsys.readouterr().err
-    # at 60 % the bird's layers touch and the fold takes the contact term, which has none either
+    # at 60 % the bird's layers touch and the fold takes the contact term, whose stiffness
+    # follows the median bar: equal bars of the symmetric bird tie there
     monkeypatch.setattr(bh, "triangulate", triangulate)
     assert main(["sensitivity", "flappingBird.svg", "--html", str(out)]) == 2 and not out.exists()
-    assert "contact term" in capsys.readouterr().err
+    assert "contact term: its stiffness follows the median bar" in capsys.readouterr().err

@@ -90,6 +90,23 @@ def _used_by(dest: str) -> str:
     return ", ".join(s for s in CHOICES if _uses(s, dest))
 
 
+def add_material_options(p) -> None:
+    """The material options of a physical sheet (`MATERIAL_FLAGS`, read by `fold_stiffness`)."""
+    m = p.add_argument_group("material (a physical sheet: barhinge.PhysicalStiffness instead of "
+                             "Origami Simulator's preset; give --E, --t and --crease-length-scale)")
+    m.add_argument("--E", type=number(float, 0.0, lo_open=True), default=None, metavar="E",
+                   help="Young's modulus (force / length^2, the pattern's length unit)")
+    m.add_argument("--nu", type=number(float, 0.0, 0.5, hi_open=True), default=None, metavar="NU",
+                   help="Poisson ratio, 0 <= NU < 0.5 (default 0.3)")
+    m.add_argument("--t", type=number(float, 0.0, lo_open=True), default=None, metavar="T",
+                   help="sheet thickness (length)")
+    m.add_argument("--crease-length-scale", type=number(float, 0.0, lo_open=True), default=None,
+                   metavar="L", help="L*: a crease of length l gets the hinge stiffness l D / L*")
+    m.add_argument("--panels", choices=PANEL_CHOICES, default=None,
+                   help="panel model of the physical sheet: filipov (bars and facet hinges, the "
+                        "default) or continuum (constant-strain membranes and plate bending)")
+
+
 def add_parser(sub):
     p = subcommand(
         sub, "fold", "fold a crease pattern and write the folded shape",
@@ -148,19 +165,7 @@ def add_parser(sub):
                         "layers cross, return that equilibrium, exit 4, as Origami Simulator "
                         "shows it)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    m = p.add_argument_group("material (a physical sheet: barhinge.PhysicalStiffness instead of "
-                             "Origami Simulator's preset; give --E, --t and --crease-length-scale)")
-    m.add_argument("--E", type=number(float, 0.0, lo_open=True), default=None, metavar="E",
-                   help="Young's modulus (force / length^2, the pattern's length unit)")
-    m.add_argument("--nu", type=number(float, 0.0, 0.5, hi_open=True), default=None, metavar="NU",
-                   help="Poisson ratio, 0 <= NU < 0.5 (default 0.3)")
-    m.add_argument("--t", type=number(float, 0.0, lo_open=True), default=None, metavar="T",
-                   help="sheet thickness (length)")
-    m.add_argument("--crease-length-scale", type=number(float, 0.0, lo_open=True), default=None,
-                   metavar="L", help="L*: a crease of length l gets the hinge stiffness l D / L*")
-    m.add_argument("--panels", choices=PANEL_CHOICES, default=None,
-                   help="panel model of the physical sheet: filipov (bars and facet hinges, the "
-                        "default) or continuum (constant-strain membranes and plate bending)")
+    add_material_options(p)
     add_pattern_options(p)
     p.set_defaults(run=run, parser=p)
     return p

@@ -1,6 +1,9 @@
 """``barhinge sensitivity PATTERN``: fold a pattern and print how a fold angle (or the energy)
-depends on the fold percent, Origami Simulator's constants and every crease's target.
+depends on the fold percent, the preset's constants and every crease's target.
 
+The sheet is Origami Simulator's, or a physical one with the fold command's material options
+(``--E``, ``--t``, ``--crease-length-scale``, ``--nu``, ``--panels``:
+`barhinge.cli.fold.fold_stiffness`).
 The fold is `barhinge.fold`'s default (``"auto"``, certified to ``--tol``); the derivatives are
 `barhinge.sensitivity`'s (the adjoint method, one solve for all of them).  ``--html FILE``
 also writes the viewer page (`barhinge.io.html`) of the folded sheet with one more colour
@@ -18,11 +21,14 @@ import numpy as np
 
 from ..errors import BarhingeError
 from . import EXIT_CODES, EXIT_NOT_CONVERGED, EXIT_USAGE
+from .fold import add_material_options, fold_stiffness
 from .info import add_pattern_options, load_with_warnings
 from .options import number
 
-#: Origami Simulator's constants in the table (`barhinge.sensitivities.parameters`).
-CONSTANTS = ("axial", "crease", "facet", "face")
+#: The preset's constants in the table (`barhinge.sensitivities.parameters`): Origami
+#: Simulator's, or a physical sheet's.
+CONSTANTS = {"OrigamiSimulator": ("axial", "crease", "facet", "face"),
+             "PhysicalStiffness": ("E", "t", "nu", "crease_length_scale")}
 
 
 def add_parser(sub):
@@ -32,12 +38,14 @@ def add_parser(sub):
         "sensitivity", help="print the derivatives of a fold angle of the folded pattern",
         description=textwrap.fill(
             "Triangulate and fold a crease pattern (.fold or .svg) with Origami Simulator's "
-            "parameters, then print the derivative of one crease's fold angle (or of the "
-            "energy) with respect to the fold percent, the preset's constants and the target "
-            "of every crease (the largest first), by the adjoint method. Exit status 1 when "
-            "the fold is not a certified stable equilibrium (nothing to differentiate). --html "
-            "also writes the viewer page of the folded sheet coloured by |d quantity / d vertex|; "
-            "exit status 2 when the fold has no such derivative (panels, contact).", 78),
+            "parameters (or a physical sheet's: --E, --t, --crease-length-scale, --panels), "
+            "then print the derivative of one crease's fold angle (or of the energy) with "
+            "respect to the fold percent, the preset's constants and the target of every "
+            "crease (the largest first), by the adjoint method. Exit status 1 when the fold "
+            "is not a certified stable equilibrium (nothing to differentiate). --html also "
+            "writes the viewer page of the folded sheet coloured by |d quantity / d vertex|; "
+            "exit status 2 when the fold has no such derivative (panel meshes, the continuum "
+            "panels, a contact term whose median bar ties).", 78),
         epilog=EXIT_CODES, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("pattern", help="crease pattern file (.fold or .svg) or a shipped example's name")
@@ -54,8 +62,9 @@ def add_parser(sub):
                         "|d quantity / d vertex| (the flat sheet's coordinates of each vertex)")
     p.add_argument("--tol", type=number(float, 0.0, 1.0, lo_open=True, hi_open=True), default=1e-8,
                    metavar="TOL", help="relative residual of the fold (default 1e-8)")
+    add_material_options(p)
     add_pattern_options(p)
-    p.set_defaults(run=run)
+    p.set_defaults(run=run, parser=p, dt_factor=None)
 
 
 def _central_crease(mesh, creases) -> int:
@@ -64,17 +73,15 @@ def _central_crease(mesh, creases) -> int:
     return int(creases[np.argmin(np.linalg.norm(mid - 0.5 * (v.min(0) + v.max(0)), axis=1))])
 
 
-def vertex_sensitivity(result, quantity, tol: float) -> np.ndarray:
+def vertex_sensitivity(result, quantity) -> np.ndarray:
     """``|d quantity / d vertex|`` of every vertex: the 2-norm over the vertex's flat-sheet
-    coordinates of ``barhinge.sensitivity(result, quantity, "vertices")``.
+    coordinates of ``barhinge.sensitivity(result, quantity, "vertices", frame="held")``.
 
-    Origami Simulator's normalised frame (centre and radius of the bounding sphere) follows
-    the extreme nodes, and `barhinge.sensitivity` does not differentiate it.  Here the frame
-    is held at the pattern's: the pattern is mapped into it (``(v - centre) x scale``, the
-    model frame of `barhinge.OrigamiSimulator.frame`), folded again without normalisation
-    (the same model, to the same tolerance) and differentiated there; a coordinate of the
-    model frame is ``scale`` times one of the pattern's, so the derivative is multiplied by
-    ``scale``.  Other presets have no such frame and are differentiated as they are.
+    Under Origami Simulator's normalised frame the frame (centre and radius of the bounding
+    sphere) is held at the result's: a rectangular sheet has several nodes at each extreme,
+    where the frame that follows them has only one-sided derivatives
+    (`barhinge.sensitivities.rest_geometry`); at a vertex that sets no extreme the held
+    frame's derivative is the full one.  Other presets have no such frame.
 
     Parameters
     ----------
@@ -82,8 +89,6 @@ def vertex_sensitivity(result, quantity, tol: float) -> np.ndarray:
         A certified stable equilibrium that knows its scene.
     quantity
         As `barhinge.sensitivity`'s.
-    tol : float
-        Relative residual of the fold in the held frame.
 
     Returns
     -------
@@ -93,35 +98,13 @@ def vertex_sensitivity(result, quantity, tol: float) -> np.ndarray:
     Raises
     ------
     barhinge.SensitivityError
-        ``"vertices"`` is not supported for the scene (panel meshes, the contact term, laws;
-        in the normalised frame prescribed displacements, which the held frame would
-        rescale), or the state is not a certified stable equilibrium.
+        ``"vertices"`` is not supported for the scene (panel meshes, the continuum panels,
+        laws; the contact term where its median bar ties), or the state is not a certified
+        stable equilibrium.
     """
-    import dataclasses
-
     import barhinge as bh
 
-    scene = result.scene
-    stiffness = scene.stiffness
-    if isinstance(stiffness, bh.OrigamiSimulator) and stiffness.normalise:
-        if "contact" in scene.terms:
-            # as barhinge.sensitivities.rest_geometry, before a fold in the held frame (which would
-            # read the pattern-unit thickness in model units)
-            raise bh.SensitivityError(f"{scene.mesh.source}: wrt 'vertices' with the contact term (its "
-                                      "stiffness follows the median bar) is not written out, and the fold "
-                                      "needed it (layers within the sheet's thickness): fold less (--percent)")
-        if scene.displacements is not None:
-            raise bh.SensitivityError(f"{scene.mesh.source}: the held frame would rescale the prescribed "
-                                      "displacements; fold with OrigamiSimulator(normalise=False) to "
-                                      "differentiate by 'vertices'")
-        mesh = scene.mesh
-        dim = mesh.vertices.shape[1]
-        centre, scale = stiffness.frame(mesh.vertices_3d)
-        held = dataclasses.replace(scene, mesh=mesh.copy(vertices=(mesh.vertices - centre[:dim]) * scale),
-                                   stiffness=dataclasses.replace(stiffness, normalise=False))
-        d = bh.sensitivity(bh.fold(held, tol=tol), quantity, "vertices")["vertices"] * scale
-    else:
-        d = bh.sensitivity(result, quantity, "vertices")["vertices"]
+    d = bh.sensitivity(result, quantity, "vertices", frame="held")["vertices"]
     return np.linalg.norm(d.reshape(len(d), -1), axis=1)
 
 
@@ -153,15 +136,17 @@ def run(args) -> int:
                                 f"are {creases.min()}..{creases.max()} (not all of them)")
         if args.html is not None and os.path.splitext(args.html)[1].lower() != ".html":
             raise bh.SceneError(f"{args.html}: --html writes the viewer page; name it NAME.html")
+        stiffness = fold_stiffness(args)
+        constants = CONSTANTS[type(stiffness).__name__]
     except BarhingeError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_USAGE
     for msg in caught:
         print(f"warning: {msg}", file=sys.stderr)
-    result = bh.fold(bh.Scene(mesh, percent=args.percent), tol=args.tol)
+    result = bh.fold(bh.Scene(mesh, stiffness=stiffness, percent=args.percent), tol=args.tol)
     quantity = "energy" if args.energy else ("fold_angle", edge)
     try:
-        d = bh.sensitivity(result, quantity, ("percent", "fold_targets") + CONSTANTS)
+        d = bh.sensitivity(result, quantity, ("percent", "fold_targets") + constants)
     except bh.SensitivityError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_NOT_CONVERGED
@@ -177,7 +162,7 @@ def run(args) -> int:
         print(f"d fold angle of edge {edge} (rad) / d parameter; the angle is "
               f"{np.degrees(result.fold_angles[edge]):.4f} deg")
     print(f"  {'percent':24s} {d['percent']: .6e}")
-    for name in CONSTANTS:
+    for name in constants:
         print(f"  {name:24s} {d[name]: .6e}")
     order = creases[np.argsort(-np.abs(d["fold_targets"][creases]), kind="stable")][:args.top]
     if order.size:
@@ -188,7 +173,7 @@ def run(args) -> int:
     if args.html is None:
         return 0
     try:
-        norms = vertex_sensitivity(result, quantity, args.tol)
+        norms = vertex_sensitivity(result, quantity)
         label = "|d energy / d vertex|" if args.energy else f"|d fold angle of edge {edge} / d vertex|"
         _write_page(args.html, result, norms, label, f"{unit}/{mesh.frame_unit}")
     except BarhingeError as exc:
