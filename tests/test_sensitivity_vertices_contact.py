@@ -145,6 +145,19 @@ def test_vertices_through_the_normalised_frame_match_refolds(miura_normalised):
         _check(d, _fd_all(res, q, tol=1e-12), f"vertices of {q}")
 
 
+def test_supports_loads_and_displacements_through_the_normalised_frame_match_refolds():
+    """Clamped nodes and a prescribed displacement (pattern units, so ``u s`` in the model: it
+    scales with the frame) and a load; no automatic supports."""
+    mesh = _jittered(bh.triangulate(bh.patterns.miura(2, 2, 1.0, 1.0, 1.0)), 3, 0.03)
+    scene = bh.Scene(mesh, percent=0.4, supports=[12, 13, 7], displacements={7: (0.0, 0.0, 0.05)},
+                     loads={20: (0.0, 0.0, 0.01)})
+    res = _folded(scene, 1e-12)
+    assert res.certificate.n_auto_supports == 0
+    for q in (("fold_angle", 5), "compliance", ("position", 4, 0)):
+        d = bh.sensitivity(res, q, "vertices")["vertices"]
+        _check(d, _fd_all(res, q, tol=1e-12), f"vertices of {q}")
+
+
 def test_contact_through_the_normalised_frame_matches_refolds():
     """The contact distance is the thickness in model units, thickness / radius: it moves with
     the frame too (and the barrier's stiffness with it)."""

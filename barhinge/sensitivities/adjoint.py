@@ -199,7 +199,8 @@ def sensitivity(result, quantity, wrt, *, scene=None, frame: str = "follow") -> 
     their prescribed values and, on a sheet with rigid motions left, the automatic
     supports of the certificate (`barhinge.linalg.rigid.minimal_supports` at the state,
     at most six components per body; the supports' positions move with ``"vertices"``,
-    the automatic ones do not).  So a position or displacement derivative is that of
+    the automatic ones do not, except with the normalised frame followed, where they
+    stay where the result has them in pattern units).  So a position or displacement derivative is that of
     the refolded sheet placed with those components where they are now; fold angles,
     energy and (for balanced loads) compliance do not depend on the choice.  A load
     derivative along a direction that the automatic supports would have to react (loads
@@ -210,8 +211,10 @@ def sensitivity(result, quantity, wrt, *, scene=None, frame: str = "follow") -> 
     SensitivityError
         No scene known; the result is not a certified equilibrium, or is unstable or a
         mechanism (also when the free Hessian turns out not positive definite); a scene
-        with laws or a fold schedule; an unknown quantity or parameter, or one the
-        scene's preset does not have or whose derivative is not written out.
+        with laws or a fold schedule; an unknown quantity, parameter or ``frame``, or one
+        the scene's preset does not have or whose derivative is not written out or does
+        not exist (``"vertices"`` where bars tie at the contact's median stiffness, or
+        nodes for an extreme of the followed frame).
 
     Examples
     --------

@@ -261,7 +261,14 @@ def has_panels(model) -> bool:
 
 def pullback(model, d: dict) -> np.ndarray:
     """``dq/dX`` (n, 3, model units) from the element derivatives ``d`` (module doc), the
-    supports' prescribed positions ``d["prescribed"]`` included."""
+    supports' prescribed positions ``d["prescribed"]`` included.
+
+    ``d`` also holds what `barhinge.sensitivities.adjoint.sensitivity` adds for
+    ``"vertices"``: ``"held"`` (n, 3) (``dq/dx_c - lam . K_fc`` on the automatic supports),
+    ``"state"`` (n, 3, model units), ``"quantity"`` (its
+    `barhinge.sensitivities.quantities.Quantity`) and ``"frame"``.  Under the normalised
+    frame followed, the frame's part is added as its model-unit equivalent (times
+    ``model.scale`` it is ``dq/dP``, module doc)."""
     preset = model.scene.stiffness
     kind = type(preset).__name__
     if kind not in ("OrigamiSimulator", "PhysicalStiffness"):
