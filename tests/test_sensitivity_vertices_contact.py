@@ -109,6 +109,31 @@ def test_contact_vertices_of_a_physical_sheet_match_refolds():
         _check(d, _fd_all(res, q, tol=1e-10), f"vertices of {q}")
 
 
+def test_the_contact_distance_s_mixed_derivative_matches_differences(stacked):
+    """``lam . dg/ddmin`` and ``dE_c/ddmin`` at fixed kappa (Euler's theorem on the barrier's
+    homogeneity, `barhinge.sensitivities.elements`) against barriers rebuilt at dmin +- h."""
+    from barhinge.contact.barrier import DHAT, BarrierTerm
+    from barhinge.model.bar_hinge import Model
+    from barhinge.sensitivities import elements
+
+    scene, res = stacked
+    model = Model(scene)
+    x = model.from_pattern_units(res.positions)
+    term = model.contact
+    lam = np.random.default_rng(2).standard_normal(x.shape)
+
+    def at(dmin):
+        other = BarrierTerm(term.faces, term.rest, dmin, DHAT * dmin, term.kappa)
+        g = np.zeros_like(x)
+        other.gradient(x, g)
+        return float(np.sum(lam * g)), other.energy(x)
+
+    h = 1e-6 * term.dmin
+    (gp, ep), (gm, em) = at(term.dmin + h), at(term.dmin - h)
+    assert elements.contract(model, x, lam)["contact_dmin"] == pytest.approx((gp - gm) / (2 * h), rel=1e-7)
+    assert elements.energy_partials(model, x)["contact_dmin"] == pytest.approx((ep - em) / (2 * h), rel=1e-7)
+
+
 def test_a_tie_at_the_median_bar_is_refused():
     """The unjittered crease: equal bars at the median, where it has one-sided derivatives."""
     mesh = bh.triangulate(bh.patterns.single_crease(1.0, np.pi))
