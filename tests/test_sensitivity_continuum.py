@@ -129,5 +129,5 @@ def test_panel_mesh_thickness_and_poisson_ratio_match_refolds(name):
 
 def test_vertices_are_refused_naming_the_rest_shapes(strip):
     scene, res, _ = strip
-    with pytest.raises(SensitivityError, match="rest shapes of the membrane elements .* plate elements"):
+    with pytest.raises(SensitivityError, match="rest shapes of the membrane elements"):
         bh.sensitivity(res, "energy", "vertices")

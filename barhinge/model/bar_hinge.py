@@ -267,6 +267,8 @@ class Model:
         across = _plates.edge_neighbours(topo.faces, continues)
         D = E * t**3 / (12.0 * (1.0 - nu**2))
         self.plate = _plates.build_patches(self.x0, topo.faces, across, D, nu, source=self.source)
+        # build_patches' inputs, for the rest-shape derivative (sensitivities.rest_geometry_plates)
+        self.plate_inputs = (np.asarray(topo.faces, dtype=np.int64), across, D, nu)
 
     def _plate_args(self):
         """The plate arrays in the order of the `barhinge.terms.plates` kernels' arguments."""

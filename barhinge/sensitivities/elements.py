@@ -28,6 +28,9 @@ element, so its mixed derivative is written out:
 
 (C' symmetric: its nine entries are taken as independent and the derivative symmetrised,
 so that contracting it with a symmetric ``dC'`` gives the change of the gradient.)
+The plates' other element parameters, their curvature forms ``coef``, ``const``, rest
+areas ``A0`` and rest curvatures ``k0`` (what ``"vertices"`` moves), have theirs in
+`barhinge.sensitivities.rest_geometry_plates` (eqs. (R2), (R3)).
 
 The adjoint method (`barhinge.sensitivities.adjoint`) needs these only contracted with the
 adjoint vector ``lam`` (n, 3): :func:`contract` returns ``lam . dg/de`` for every element
@@ -49,6 +52,7 @@ from ..terms import faces as _faces
 from ..terms import hinges as _hinges
 from ..terms import membranes as _membranes
 from ..terms import plates as _plates
+from . import rest_geometry_plates as _plate_rest
 
 
 def _state(model, x):
@@ -93,8 +97,9 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         ``"bar_k"``, ``"bar_rest"`` (nb,), ``"hinge_k"``, ``"hinge_target"`` (nh,),
         ``"face_k"`` (nf,), ``"face_rest"`` (nf, 3), ``"loads"`` (n, 3),
         ``"contact_kappa"`` (float; 0 without the contact term), ``"mem_lam"``,
-        ``"mem_mu"`` (nm,) and ``"plate_moduli"`` (np, 3, 3) (empty without the
-        continuum terms): each ``lam . dg/de`` (module doc), shaped like its parameter;
+        ``"mem_mu"`` (nm,), ``"plate_moduli"`` (np, 3, 3), ``"plate_coef"`` (np, 3,
+        ns), ``"plate_const"`` (np, 3, 3), ``"plate_area"`` (np,) and ``"plate_k0"``
+        (np, 3) (empty without the continuum terms): each ``lam . dg/de`` (module doc), shaped like its parameter;
         and ``"x0"`` (n, 3), zero: the gradient depends on the rest positions only
         through the element parameters.
     """
@@ -131,6 +136,8 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
                               + 2.0 * strain[:, 2] * dstrain[:, 2]),
         # lam . dg/dC'_jl = A0 sym((G lam)_j (k - k0)_l)
         "plate_moduli": 0.5 * (gk_dk + gk_dk.transpose(0, 2, 1)),
+        # lam . dg/d(coef, const, A0, k0), the plates' rest shape (rest_geometry_plates (R2))
+        **_plate_rest.mixed_partials(x, p, lam),
     }
     if model.contact is not None:
         gc = np.zeros_like(x)
@@ -170,6 +177,7 @@ def energy_partials(model, x: np.ndarray) -> dict:
         "mem_lam": 0.5 * ah * strain[:, :2].sum(axis=1) ** 2,
         "mem_mu": ah * (strain[:, 0] ** 2 + strain[:, 1] ** 2 + 2.0 * strain[:, 2] ** 2),
         "plate_moduli": 0.5 * model.plate["area"][:, None, None] * dk[:, :, None] * dk[:, None, :],
+        **_plate_rest.energy_partials(x, model.plate),
     }
     if model.contact is not None:
         out["contact_kappa"] = float(model.contact.energy(x)) / model.contact.kappa
@@ -178,4 +186,5 @@ def energy_partials(model, x: np.ndarray) -> dict:
 
 #: The element parameters of :func:`contract` and :func:`energy_partials`.
 ELEMENT_PARAMETERS = ("bar_k", "bar_rest", "hinge_k", "hinge_target", "face_k", "face_rest",
-                      "loads", "contact_kappa", "x0", "mem_lam", "mem_mu", "plate_moduli")
+                      "loads", "contact_kappa", "x0", "mem_lam", "mem_mu", "plate_moduli",
+                      "plate_coef", "plate_const", "plate_area", "plate_k0")

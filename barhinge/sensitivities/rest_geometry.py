@@ -24,9 +24,10 @@ The face springs' constant, the fold hinges' full targets and the loads do not d
 the rest geometry.  Origami Simulator's normalised frame (centre and radius of the bounding
 sphere, set by the extreme nodes) and the contact barrier's stiffness (the median bar
 stiffness) are not differentiated: such scenes raise `barhinge.errors.SensitivityError`,
-as do panel meshes (N5B8 areas and spokes) and the continuum panel terms (the rest shapes of
-their membrane and plate elements, `barhinge.terms.membranes.rest_shape`,
-`barhinge.terms.plates.build_patches`).
+as do panel meshes (N5B8 areas and spokes) and the continuum membranes (the rest shapes of
+their elements, `barhinge.terms.membranes.rest_shape`).  The plate elements' rest shapes
+(`barhinge.terms.plates.build_patches`: curvature forms, rest areas and curvatures,
+condensed moduli) are differentiated in `barhinge.sensitivities.rest_geometry_plates`.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ from numba import njit
 from ..errors import SensitivityError
 from ..terms import dihedral as _dihedral
 from ..terms import faces as _faces
+from . import rest_geometry_plates as _plate_rest
 
 
 @njit(cache=True)
@@ -144,14 +146,12 @@ def pullback(model, d: dict) -> np.ndarray:
     if model.contact is not None:
         raise SensitivityError(f"{model.source}: wrt 'vertices' with the contact term (its stiffness "
                                "follows the median bar) is not written out; drop 'contact'")
-    if model.continuum_terms:
+    if "membranes" in model.continuum_terms:
         raise SensitivityError(
-            f"{model.source}: wrt 'vertices' with the continuum panel terms "
-            f"({', '.join(map(repr, model.continuum_terms))}) is not written out: the rest shapes "
-            "of the membrane elements (shape-function gradients, rest areas) and of the plate "
-            "elements (curvature forms, condensed moduli, rest areas and curvatures) are not "
-            "differentiated; ask for E, t, nu, crease_length_scale, fold_targets, percent or "
-            "loads, or fold the scene with panels='filipov'")
+            f"{model.source}: wrt 'vertices' with the continuum panel term 'membranes' is not "
+            "written out: the rest shapes of the membrane elements (shape-function gradients, "
+            "rest areas) are not differentiated; ask for E, t, nu, crease_length_scale, "
+            "fold_targets, percent or loads, or fold the scene with panels='filipov'")
     if has_panels(model):
         raise SensitivityError(f"{model.source}: wrt 'vertices' on a panel mesh (N5B8 areas and "
                                "spokes) is not written out; triangulate without panels")
@@ -162,6 +162,9 @@ def pullback(model, d: dict) -> np.ndarray:
     face_angle_pullback(x, model.faces, np.ascontiguousarray(d["face_rest"]), out)
     fold = model.hinge_is_fold
     hinge_angle_pullback(x, model.hinges, np.where(fold, 0.0, d["hinge_target"]), out)
+    if "panel_bending" in model.terms:
+        faces, across, D, nu = model.plate_inputs
+        _plate_rest.pullback(x, faces, across, D, nu, model.plate["stencil"], d, out, model.source)
     wk = d["hinge_k"]
     if kind == "OrigamiSimulator":
         _length_pullback(x, model.bars, -d["bar_k"] * model.bar_k / model.bar_rest, out)
