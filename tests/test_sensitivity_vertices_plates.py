@@ -20,7 +20,6 @@ from scipy.spatial import Delaunay
 
 import barhinge as bh
 from barhinge.errors import SensitivityError
-from barhinge.model.bar_hinge import Model
 from barhinge.pattern import generators as patterns
 from barhinge.sensitivities import refold
 from barhinge.sensitivities import rest_geometry_plates as rg
@@ -51,7 +50,8 @@ def quad_pairs(n=3, seed=1):
     tri = []
     for i in range(n):
         for j in range(n):
-            a, b, c, d = i * (n + 1) + j, i * (n + 1) + j + 1, (i + 1) * (n + 1) + j + 1, (i + 1) * (n + 1) + j
+            a, d = i * (n + 1) + j, (i + 1) * (n + 1) + j
+            b, c = a + 1, d + 1
             tri += [(a, b, c), (a, c, d)]
     tri = np.array(tri, dtype=np.int64)
     diagonal = {tuple(sorted((t[0], t[2]))) for t in tri}
@@ -185,8 +185,10 @@ def _sheet(cells, crease_x, held_x):
 def test_vertices_of_a_clamped_plate_sheet_match_refolds():
     """4 x 4 cells, crease at x = 1/2, the two left columns of nodes held.  Newton's floor on
     this sheet is above 1e-11 (measured 3.0e-11), so the refolds go to 1e-10; at h = 1e-3
-    that allows about 1e-7 in a derivative.  Measured (relative, two random directions):
-    compliance 6e-9, 1e-8; fold angle 1e-9, 6e-7; energy 2e-10, 2e-11."""
+    that allows about 1e-7 in a derivative.  Measured (relative, each of two random
+    directions): compliance 6e-9, 1e-8; fold angle 1e-9, 6e-7; energy 2e-10, 2e-11.  Over the
+    whole (25, 2) vector (50 directions, too slow for here): compliance 4.7e-6 at h = 1e-2,
+    1.3e-7 at 1e-3; fold angle 4.2e-6, 1.2e-7; energy 2.5e-6, 2.5e-10."""
     scene, crease = _sheet(4, 0.5, 0.3)
     res = bh.fold(scene, solver="newton", tol=1e-12)
     assert res.converged and res.certificate.stability == "stable"
@@ -219,4 +221,4 @@ def test_membranes_are_still_refused():
     assert "membranes" in scene.terms
     res = bh.fold(scene, solver="newton", tol=1e-12)
     with pytest.raises(SensitivityError, match="'membranes'"):
-        bh.sensitivity(res, "energy", "vertices", scene=Model(scene))
+        bh.sensitivity(res, "energy", "vertices")

@@ -51,6 +51,21 @@ the element's stencil (:class:`Jet`, the product and quotient rules and the iden
 above, no differencing), repeating `barhinge.terms.plates._element_forms` step by step;
 its values are `build_patches`' to round-off (tests/test_sensitivity_vertices_plates.py).
 :func:`pullback` contracts them with (R1).
+
+Where P is not differentiable.  One choice of `build_patches` is not locally constant:
+`barhinge.terms.plates._pair_quadratic` returns None when the pair's least-squares matrix is
+ill-conditioned (``cond > 1e8``), and `_element_forms` then takes the ghost patch (eq. 8).
+Nodes that lie exactly on one conic (a panel one cell wide: its nodes on two lines) give a
+singular V, so the ghost patch is taken at X, while almost any move of a node off the conic
+makes V regular enough (cond ~ 1 / |dX|) that the pair quadratic comes back: the arrays jump,
+and the plate's energy with them (measured on the union-jack 3 x 3 strip of
+tests/test_sensitivity_continuum.py, crease at x = 2/3, at a perturbed state: the energy is
+5.87e-5 at X and 4.57e-5 with one node of the narrow panel moved by +-1e-7, and the ghost
+branch's derivative is 37 % off the differences of rebuilt patches).  :func:`element_jet`
+raises `barhinge.errors.SensitivityError` wherever that test decides (naming the face) rather
+than give the derivative of a branch the neighbourhood does not keep.  The six-node patches'
+and the ghost patches' conditioning tests raise in the forward build itself
+(`barhinge.errors.SceneError`), so they choose nothing.
 """
 
 from __future__ import annotations
@@ -250,7 +265,7 @@ def _pair(rest, faces, across, t, nb, frame, source):
     v = np.stack([np.ones(len(y)), y[:, 0], y[:, 1], 0.5 * y[:, 0] ** 2, y[:, 0] * y[:, 1],
                   0.5 * y[:, 1] ** 2], axis=1)
     if np.linalg.cond(v / np.array([1, h, h, h * h, h * h, h * h])) > 1e8:
-        # (module doc, "Where P is not differentiable")
+        # the branch a move of X can undo (module doc, "Where P is not differentiable")
         raise SensitivityError(
             f"{where(source, f'face {t}')}wrt 'vertices': the plate's quadratic of the pair of "
             f"faces {t}, {nb} is refused as ill-conditioned (its nodes lie on or near one conic, "
@@ -313,7 +328,7 @@ def _forms(rest, faces, across, t, area: Jet, source):
         for s, node in enumerate(nodes):
             forms[int(node)] = forms.get(int(node), 0.0) + slope[s] * vec
 
-    centre = (y[0] + y[1] + y[2]) / 3.0
+    centre = y.val.mean(axis=0)
     for i in range(3):
         j, k = (i + 1) % 3, (i + 2) % 3
         tv = y[k] - y[j]
@@ -321,7 +336,7 @@ def _forms(rest, faces, across, t, area: Jet, source):
         tv = tv / ln
         nv = stack([tv[1], -tv[0]])
         mid = 0.5 * (y[j] + y[k])
-        if np.dot(nv.val, mid.val - centre.val) < 0:
+        if np.dot(nv.val, mid.val - centre) < 0:
             nv = -nv
         w = ln / area
         # (plates eq. 6) the columns of theta n and tau t
