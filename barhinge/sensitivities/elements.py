@@ -99,7 +99,8 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         ``"contact_kappa"`` (float; 0 without the contact term), ``"mem_lam"``,
         ``"mem_mu"`` (nm,), ``"plate_moduli"`` (np, 3, 3), ``"plate_coef"`` (np, 3,
         ns), ``"plate_const"`` (np, 3, 3), ``"plate_area"`` (np,) and ``"plate_k0"``
-        (np, 3) (empty without the continuum terms): each ``lam . dg/de`` (module doc), shaped like its parameter;
+        (np, 3) (empty without the continuum terms): each ``lam . dg/de`` (module
+        doc), shaped like its parameter;
         and ``"x0"`` (n, 3), zero: the gradient depends on the rest positions only
         through the element parameters.
     """
