@@ -41,6 +41,9 @@ edges; `barhinge.sensitivities.rest_geometry` refuses such states).
 
 (C' symmetric: its nine entries are taken as independent and the derivative symmetrised,
 so that contracting it with a symmetric ``dC'`` gives the change of the gradient.)
+The plates' other element parameters, their curvature forms ``coef``, ``const``, rest
+areas ``A0`` and rest curvatures ``k0`` (what ``"vertices"`` moves), have theirs in
+`barhinge.sensitivities.rest_geometry_plates` (eqs. (R2), (R3)).
 
 Bars and hinges under constitutive laws (`barhinge.Model`'s ``bar_law``, ``hinge_law``,
 `barhinge.stiffness.laws`) contribute ``U'_b(l_b) dl_b/dx`` and ``-M_h(pi - theta_h)
@@ -75,6 +78,7 @@ from ..terms import faces as _faces
 from ..terms import hinges as _hinges
 from ..terms import membranes as _membranes
 from ..terms import plates as _plates
+from . import rest_geometry_plates as _plate_rest
 
 
 def _state(model, x):
@@ -157,9 +161,11 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         ``"bar_k"``, ``"bar_rest"`` (nb,), ``"hinge_k"``, ``"hinge_target"`` (nh,),
         ``"face_k"`` (nf,), ``"face_rest"`` (nf, 3), ``"loads"`` (n, 3),
         ``"contact_kappa"``, ``"contact_dmin"`` (floats; 0 without the contact term),
-        ``"mem_lam"``, ``"mem_mu"`` (nm,), ``"plate_moduli"`` (np, 3, 3) and ``"mem_rest"``
-        (nm, 3, 3: per membrane corner and component) (empty without the continuum terms):
-        each ``lam . dg/de`` (module doc), shaped like its parameter;
+        ``"mem_lam"``, ``"mem_mu"`` (nm,), ``"plate_moduli"`` (np, 3, 3), ``"mem_rest"``
+        (nm, 3, 3: per membrane corner and component), ``"plate_coef"`` (np, 3, ns),
+        ``"plate_const"`` (np, 3, 3), ``"plate_area"`` (np,) and ``"plate_k0"`` (np, 3)
+        (empty without the continuum terms): each ``lam . dg/de`` (module doc), shaped
+        like its parameter;
         and ``"x0"`` (n, 3), zero: the gradient depends on the rest positions only
         through the element parameters.
     """
@@ -199,6 +205,8 @@ def contract(model, x: np.ndarray, lam: np.ndarray) -> dict:
         # lam . dg/dC'_jl = A0 sym((G lam)_j (k - k0)_l)
         "plate_moduli": 0.5 * (gk_dk + gk_dk.transpose(0, 2, 1)),
         "mem_rest": mem_rest,
+        # lam . dg/d(coef, const, A0, k0), the plates' rest shape (rest_geometry_plates (R2))
+        **_plate_rest.mixed_partials(x, p, lam),
     }
     if model.contact is not None:
         gc = np.zeros_like(x)
@@ -246,6 +254,7 @@ def energy_partials(model, x: np.ndarray) -> dict:
         "mem_mu": ah * (strain[:, 0] ** 2 + strain[:, 1] ** 2 + 2.0 * strain[:, 2] ** 2),
         "plate_moduli": 0.5 * model.plate["area"][:, None, None] * dk[:, :, None] * dk[:, None, :],
         "mem_rest": _membrane_rest(model, x, np.zeros_like(x))[0],
+        **_plate_rest.energy_partials(x, model.plate),
     }
     if model.contact is not None:
         energy = float(model.contact.energy(x))
@@ -260,4 +269,5 @@ def energy_partials(model, x: np.ndarray) -> dict:
 #: The element parameters of :func:`contract` and :func:`energy_partials`.
 ELEMENT_PARAMETERS = ("bar_k", "bar_rest", "hinge_k", "hinge_target", "face_k", "face_rest",
                       "loads", "contact_kappa", "contact_dmin", "x0", "mem_lam", "mem_mu",
-                      "plate_moduli", "mem_rest")
+                      "plate_moduli", "mem_rest", "plate_coef", "plate_const", "plate_area",
+                      "plate_k0")

@@ -58,11 +58,12 @@ derivatives there: refused, naming the nodes; ``frame="held"`` gives the derivat
 ``c`` and ``s`` held at the result's (the model of the result's frame with its rest nodes
 moved: what a refold of ``(P - c) s`` with ``normalise=False`` differentiates).
 
-Panel meshes with bars or facet hinges (N5B8 areas and spokes) and the continuum term
-``"panel_bending"`` (the rest shapes of its plate elements, `barhinge.terms.plates.build_patches`)
-raise `barhinge.errors.SensitivityError`.  The continuum membranes' rest shapes are
-differentiated by `barhinge.sensitivities.rest_geometry_panels`; on a panel mesh without
-bars and facet hinges nothing depends on the panels.
+Panel meshes with bars or facet hinges (N5B8 areas and spokes) raise
+`barhinge.errors.SensitivityError`; on a panel mesh without bars and facet hinges nothing
+depends on the panels.  The continuum panels' rest shapes are differentiated beside: the
+membranes' in `barhinge.sensitivities.rest_geometry_panels`, the plate elements'
+(`barhinge.terms.plates.build_patches`: curvature forms, rest areas and curvatures,
+condensed moduli) in `barhinge.sensitivities.rest_geometry_plates`.
 """
 
 from __future__ import annotations
@@ -74,6 +75,7 @@ from ..errors import SensitivityError
 from ..terms import dihedral as _dihedral
 from ..terms import faces as _faces
 from . import rest_geometry_panels
+from . import rest_geometry_plates as _plate_rest
 
 #: Relative gap below which two bar stiffnesses (the median) or two extreme coordinates or
 #: radii (the normalised frame) are taken to tie (module doc): rounding of equal lengths.
@@ -276,14 +278,6 @@ def pullback(model, d: dict) -> np.ndarray:
     kind = type(preset).__name__
     if kind not in ("OrigamiSimulator", "PhysicalStiffness"):
         raise SensitivityError(f"{model.source}: wrt 'vertices' of a {kind} preset is not written out")
-    if "panel_bending" in model.continuum_terms:
-        raise SensitivityError(
-            f"{model.source}: wrt 'vertices' with the continuum term 'panel_bending' is not "
-            "written out: the rest shapes of the membrane elements are differentiated "
-            "(barhinge.sensitivities.rest_geometry_panels), but those of the plate elements "
-            "(curvature forms, condensed moduli, rest areas and curvatures) are not; ask for E, "
-            "t, nu, crease_length_scale, fold_targets, percent or loads, name terms without "
-            "'panel_bending', or fold the scene with panels='filipov'")
     lattice = len(model.bars) > 0 or not model.hinge_is_fold.all()
     if lattice and has_panels(model):
         raise SensitivityError(f"{model.source}: wrt 'vertices' on a panel mesh (N5B8 areas and "
@@ -297,6 +291,9 @@ def pullback(model, d: dict) -> np.ndarray:
     face_angle_pullback(x, model.faces, np.ascontiguousarray(d["face_rest"]), out)
     fold = model.hinge_is_fold
     hinge_angle_pullback(x, model.hinges, np.where(fold, 0.0, d["hinge_target"]), out)
+    if "panel_bending" in model.terms:
+        faces, across, D, nu = model.plate_inputs
+        _plate_rest.pullback(x, faces, across, D, nu, model.plate["stencil"], d, out, model.source)
     wk = d["hinge_k"]
     wb = d["bar_k"] if model.contact is None else d["bar_k"] + _contact_bar_weights(model, d)
     length = np.linalg.norm(x[model.hinges[:, 1]] - x[model.hinges[:, 0]], axis=1)
