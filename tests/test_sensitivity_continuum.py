@@ -127,7 +127,9 @@ def test_panel_mesh_thickness_and_poisson_ratio_match_refolds(name):
     _check(bh.sensitivity(res, "energy", name)[name], ref, f"energy wrt {name}")
 
 
-def test_vertices_are_refused_naming_the_rest_shapes(strip):
+def test_vertices_are_refused_where_the_plate_patch_switches(strip):
+    # the strip's one-cell-wide panels put a pair quadratic on build_patches' conditioning
+    # switch: the plate energy jumps under a small move of a node, so no derivative exists
     scene, res, _ = strip
-    with pytest.raises(SensitivityError, match="rest shapes of the membrane elements"):
+    with pytest.raises(SensitivityError, match="ghost patch.*no derivative exists"):
         bh.sensitivity(res, "energy", "vertices")

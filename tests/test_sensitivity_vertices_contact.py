@@ -239,13 +239,13 @@ def test_the_command_line_folds_a_physical_sheet_with_panels(capsys, tmp_path):
     d = bh.sensitivity(res, ("fold_angle", 6), list(printed))
     for name, value in printed.items():
         assert value == pytest.approx(d[name], rel=1e-6), name
-    # the continuum panels: the table, then no vertex derivative (not written out)
+    # the continuum panels: the table and the vertex map (membranes' and plates' rest shapes)
     page = tmp_path / "hypar.html"
     rc = main(["sensitivity", "hypar.svg", "--percent", "0.3", "--top", "0", *material,
                "--panels", "continuum", "--html", str(page)])
     captured = capsys.readouterr()
-    assert rc == 2 and not page.exists()
-    assert "continuum panel terms" in captured.err and "crease_length_scale" in captured.out
+    assert rc == 0 and page.exists(), captured.err
+    assert "crease_length_scale" in captured.out and "d vertex" in captured.out
     # --panels is a material option: without the material it is refused, as by the fold command
     with pytest.raises(SystemExit):
         main(["sensitivity", "singlesquaretwist.svg", "--panels", "filipov"])

@@ -145,10 +145,7 @@ def test_panel_mesh_without_bars_or_facet_hinges_matches_refolds():
         assert _error(bh.sensitivity(res, q, "vertices")["vertices"], r) <= RTOL, q
 
 
-def test_panel_bending_and_panel_meshes_with_bars_stay_refused():
-    scene, res, _ = _strip(("fold_hinges", "membranes", "panel_bending"), 1e-11)
-    with pytest.raises(SensitivityError, match="'panel_bending' is not written out.*plate elements"):
-        bh.sensitivity(res, "energy", "vertices")
+def test_panel_meshes_with_bars_stay_refused():
     mesh = bh.triangulate(bh.patterns.miura(2, 2, 1.0, 1.0, 1.0), panels="n5b8")
     panel = bh.Scene(mesh, stiffness=MATERIAL, percent=0.3,
                      terms=("bars", "fold_hinges", "facet_hinges", "membranes"))

@@ -8,8 +8,8 @@ Two references, neither produced by the code under test:
   h/2 (error O(h^4));
 * end to end: `barhinge.sensitivities.refold.difference` (Newton refolds from the base state
   at +-h and +-h/2, Richardson), on a clamped, loaded sheet with fold hinges, bars and
-  panel bending (the membranes' rest shapes are not differentiated, so they are left out:
-  the bars carry the in-plane stiffness).
+  panel bending (the bars carry the in-plane stiffness, so the plates' part is seen alone),
+  and on the scene's own continuum terms (membranes and plates together).
 """
 
 from __future__ import annotations
@@ -214,11 +214,21 @@ def test_a_one_cell_wide_panel_is_refused_naming_the_face():
         bh.sensitivity(res, "energy", "vertices")
 
 
-def test_membranes_are_still_refused():
-    scene, _ = _sheet(3, 2.0 / 3.0, 0.5)
+def test_vertices_of_the_whole_continuum_sheet_match_refolds():
+    """The scene's own continuum terms (membranes and panel bending together, with its fold
+    hinges): both rest-shape pullbacks at once, against refolds in two random directions."""
+    scene, crease = _sheet(4, 0.5, 0.3)
     scene = bh.Scene(scene.mesh, stiffness=scene.stiffness, percent=0.4, supports=scene.supports,
                      loads=scene.loads)
-    assert "membranes" in scene.terms
+    assert {"membranes", "panel_bending"} <= set(scene.terms)
     res = bh.fold(scene, solver="newton", tol=1e-12)
-    with pytest.raises(SensitivityError, match="'membranes'"):
-        bh.sensitivity(res, "energy", "vertices")
+    assert res.converged and res.certificate.stability == "stable"
+    rng = np.random.default_rng(7)
+    for q in ("compliance", "energy"):
+        d = bh.sensitivity(res, q, "vertices")["vertices"]
+        dirs = rng.standard_normal((2,) + d.shape)
+        dirs /= np.linalg.norm(dirs.reshape(2, -1), axis=1)[:, None, None]
+        ours = [float(np.sum(d * v)) for v in dirs]
+        ref = [refold.difference(res, q, "vertices", 1e-3, v, tol=1e-10)[0] for v in dirs]
+        err = _rel(np.array(ours), np.array(ref))
+        assert err <= RTOL, f"vertices of {q}: relative error {err:.3g} ({ours} vs {ref})"
