@@ -72,6 +72,55 @@ CASES = {
         "quantities": [["fold_angle", 2], "energy"],
         "parameters": ["fold_targets", "percent", "crease_stiffness", "crease", "vertices"],
     },
+    # the continuum panels (membranes and plates): their rest shapes move with "vertices"
+    "yoshimura_continuum": {
+        "pattern": "yoshimura", "args": [3, 2], "percent": 0.3, "preset": "physical",
+        "panels": "continuum", "physical": {"t": 0.2}, "supports": [0, 4, 5, 9],
+        "loads": {"3": [0.0, 0.0, 1e-3], "8": [0.0, 0.0, 1e-3], "12": [0.0, 0.0, 1e-3]},
+        "quantities": ["compliance", ["fold_angle", 3]],
+        "parameters": ["E", "t", "nu", "crease_length_scale", "fold_targets", "percent", "loads",
+                       "vertices"],
+    },
+    # constitutive laws: MERLIN's enhanced-linear hinges (limits 0.3 rad either side of flat)
+    # and Ogden bars; t = 0.3 keeps Newton's round-off floor below the refolds' 1e-12
+    "square_twist_laws": {
+        "pattern": "square_twist", "args": [], "percent": 0.5, "preset": "physical",
+        "physical": {"t": 0.3},
+        "laws": {"hinges": ["enhanced_linear", {"theta1": math.pi - 0.3, "theta2": math.pi + 0.3}],
+                 "bars": "ogden"},
+        "quantities": [["fold_angle", 0], "energy"],
+        "parameters": ["fold_targets", "percent", "crease_stiffness", "t", "nu",
+                       "crease_length_scale", "vertices"],
+    },
+    # the contact barrier engaged: a degree-4 vertex folded flat, its layers a thickness apart;
+    # the flat sheet's nodes jittered in the plane (seeded) so that no two bars tie at the
+    # barrier's median stiffness (where the derivative is one-sided and refused)
+    "degree4_contact": {
+        "pattern": "degree4_vertex", "args": [70.0, 90.0, 2.0], "percent": 1.0, "preset": "os",
+        "jitter": [1, 0.03], "thickness": 0.02,
+        "quantities": [["fold_angle", 0], "energy"],
+        "parameters": ["vertices", "fold_targets", "percent", "crease_stiffness", "axial", "crease"],
+        "steps": {"fold_targets": 5e-3, "percent": 1e-3, "crease_stiffness": 1e-3, "vertices": 1e-3,
+                  "scalar": 1e-3},
+    },
+}
+
+#: What each case is, for the report.
+DESCRIPTIONS = {
+    "miura70": "a 3 x 2 Miura-ori with sector angle 70 deg and sides 1 x 1.5 (Origami Simulator "
+               "preset, unnormalised, automatic supports)",
+    "waterbomb": "a 1 x 1 waterbomb base with PhysicalStiffness (E 1, nu 0.3, t 0.05, L* 0.3), nodes "
+                 "0-2 clamped and the top corners loaded",
+    "brochurefold": "the shipped Origami Simulator SVG SimpleFolds/brochurefold.svg (automatic supports)",
+    "yoshimura_continuum": "a 3 x 2 Yoshimura sheet with PhysicalStiffness(panels=\"continuum\", t=0.2) (its "
+                           "terms fold hinges, membranes and panel bending), the nodes at x <= 0.5 "
+                           "clamped and the far edge loaded out of plane",
+    "square_twist_laws": "the square twist (psi 30 deg) with PhysicalStiffness (t 0.3) under MERLIN's "
+                         "enhanced-linear hinge law (limits pi -+ 0.3 rad) and Ogden bars (automatic "
+                         "supports)",
+    "degree4_contact": "a degree-4 vertex (alpha 70 deg) folded flat with the contact term (thickness "
+                       "0.02), its flat nodes jittered by 0.03 in the plane (seed 1); Origami "
+                       "Simulator preset, unnormalised, automatic supports",
 }
 
 #: Step ``h`` per parameter kind: relative to the parameter's value for the preset's scalars
@@ -87,7 +136,8 @@ CONFIG = {
     "rtol": 1e-5,
     "order_atol": 0.3,
     "finite_change": {"miura70": ["percent", 0.05], "waterbomb": ["E", 0.1],
-                      "brochurefold": ["percent", 0.05]},
+                      "brochurefold": ["percent", 0.05], "yoshimura_continuum": ["nu", 0.1],
+                      "square_twist_laws": ["percent", 0.05], "degree4_contact": ["crease", 0.05]},
     "quantities_per_case": None,
     "order_floor": 1e-6,
 }
@@ -97,6 +147,20 @@ QUICK_CONFIG = {**CONFIG, "directions": 1, "quantities_per_case": 1}
 
 #: Settings chosen after a run had shown its outcome (`studies.report.disclosure`).
 DISCLOSURES = (
+    disclosure(
+        "the cases yoshimura_continuum, square_twist_laws and degree4_contact, and the contact case's steps",
+        "three cases added (the continuum panels, constitutive laws, the contact barrier); degree4_contact "
+        "with steps 1e-3 (5e-3 rad for fold targets) in place of _STEP",
+        "added on 2026-12-25 when barhinge.sensitivity came to support these terms, after trial folds "
+        "of each scene and single central differences: the square twist at t 0.05 (and a Kresling tube, "
+        "tried first, whose derivatives were at round-off) stalled Newton above 1e-12, so t 0.3; at 95 % "
+        "the degree-4 vertex's barrier was not engaged, so 100 %; there a step of 1e-2 in percent missed "
+        "the adjoint by 20 % (the barrier's curvature), 1e-3 by 8e-8 and 1e-4 by 1e-10; the Yoshimura "
+        "sheet at t 0.05 under loads of 1e-4 stalled Newton's refolds above 1e-12 (E, L*, percent), so t 0.2 "
+        "and loads 1e-3; E was dropped from the square twist's parameters (a free sheet whose stiffnesses "
+        "all scale with E: the fold angle does not depend on it, the relative error is 0 / 0)",
+        "adjoint_vs_refold and the step-study claims now cover these three terms; rtol and the order "
+        "tolerance are unchanged"),
     disclosure(
         "finite-difference steps (_STEP) and the waterbomb's loads",
         "1e-2 relative; 5e-2 rad for fold targets, 5e-3 for vertices; waterbomb loads 100x the first",
@@ -127,16 +191,32 @@ def _scene(case: dict):
     if case["pattern"] == "miura":
         nx, ny, a, b, alpha = case["args"]
         pattern = bh.patterns.miura(nx, ny, a, b, math.radians(alpha))
-    elif case["pattern"] == "waterbomb":
-        pattern = bh.patterns.waterbomb(*case["args"])
-    else:
+    elif case["pattern"] == "degree4_vertex":
+        alpha, theta, size = case["args"]
+        pattern = bh.patterns.degree4_vertex(math.radians(alpha), math.radians(theta), size)
+    elif case["pattern"] == "svg":
         pattern = bh.load(bh.examples.find(case["args"][0]))
+    else:
+        pattern = getattr(bh.patterns, case["pattern"])(*case["args"])
     mesh = bh.triangulate(pattern)
+    if "jitter" in case:
+        seed, size = case["jitter"]
+        moved = mesh.vertices.copy()
+        moved[:, :2] += size * np.random.default_rng(seed).standard_normal((len(moved), 2))
+        mesh = mesh.copy(vertices=moved)
+    loads = case.get("loads")
+    options = {"percent": case["percent"], "supports": case.get("supports"), "laws": case.get("laws"),
+               "loads": None if loads is None else {int(k): tuple(v) for k, v in loads.items()}}
+    if "thickness" in case:
+        options.update(terms=("bars", "fold_hinges", "facet_hinges", "faces", "contact"),
+                       thickness=case["thickness"])
     if case["preset"] == "physical":
-        return bh.Scene(mesh, stiffness=bh.PhysicalStiffness(**_PHYSICAL), percent=case["percent"],
-                        terms=("bars", "fold_hinges", "facet_hinges"), supports=case["supports"],
-                        loads={int(k): tuple(v) for k, v in case["loads"].items()})
-    return bh.Scene(mesh, stiffness=bh.OrigamiSimulator(normalise=False), percent=case["percent"])
+        stiffness = bh.PhysicalStiffness(**{**_PHYSICAL, **case.get("physical", {})},
+                                         panels=case.get("panels", "filipov"))
+        if "panels" not in case:
+            options["terms"] = ("bars", "fold_hinges", "facet_hinges")
+        return bh.Scene(mesh, stiffness=stiffness, **options)
+    return bh.Scene(mesh, stiffness=bh.OrigamiSimulator(normalise=False), **options)
 
 
 def _creases(scene) -> np.ndarray:
@@ -167,11 +247,13 @@ def _label(spec) -> str:
     return spec if isinstance(spec, str) else "(" + ", ".join(str(s) for s in spec) + ")"
 
 
-def _directions(scene, res, name: str, count: int, seed: int):
-    """Unit directions (count, *shape) of parameter ``name`` and its step ``h`` (module doc)."""
+def _directions(scene, res, name: str, count: int, seed: int, steps: dict | None = None):
+    """Unit directions (count, *shape) of parameter ``name`` and its step ``h`` (module doc;
+    ``steps`` a case's own steps, over `_STEP`)."""
+    step = {**_STEP, **(steps or {})}
     if name not in ("fold_targets", "crease_stiffness", "loads", "vertices"):
         value = scene.percent if name == "percent" else getattr(scene.stiffness, name)
-        return [1.0], _STEP["percent" if name == "percent" else "scalar"] * abs(value)
+        return [1.0], step["percent" if name == "percent" else "scalar"] * abs(value)
     rng = np.random.default_rng(seed)
     if name in ("fold_targets", "crease_stiffness"):
         mask = np.zeros(scene.mesh.n_edges, bool)
@@ -185,7 +267,7 @@ def _directions(scene, res, name: str, count: int, seed: int):
     for _ in range(count):
         v = np.where(mask, rng.standard_normal(mask.shape), 0.0)
         out.append(v / np.linalg.norm(v))
-    h = _STEP[name]
+    h = step[name]
     if name == "crease_stiffness":
         from barhinge.model.bar_hinge import Model
 
@@ -233,7 +315,8 @@ def compute_point(point: dict) -> dict:
     q = _quantity(scene, point["quantity"])
     name = point["parameter"]
     grad = bh.sensitivity(res, q, name)[name]
-    dirs, h = _directions(scene, res, name, point["directions"], point["seed"])
+    dirs, h = _directions(scene, res, name, point["directions"], point["seed"],
+                          CASES[point["case"]].get("steps"))
     adj, steps = [], []
     for v in dirs:
         adj.append(float(np.sum(np.asarray(grad) * v)))
@@ -375,12 +458,10 @@ def report(doc: dict, out_dir: Path) -> None:
                          f"{fmt(x['relative_error'], 3)} | {fmt(x['order'], 3)} |")
     table_fc = "\n".join(lines)
     cases = ", ".join(f"{k} at {fmt(100 * CASES[k]['percent'])} %" for k in doc["config"]["cases"])
+    described = "; ".join(f"{k}: {DESCRIPTIONS[k]}" for k in doc["config"]["cases"])
     body = (
-        f"Patterns (none used by tests/test_sensitivity.py): {cases}.  miura70 is a 3 x 2 Miura-ori with "
-        "sector angle 70 deg and sides 1 x 1.5 (Origami Simulator preset, unnormalised, automatic supports); "
-        "waterbomb a 1 x 1 waterbomb base with PhysicalStiffness (E 1, nu 0.3, t 0.05, L* 0.3), nodes 0-2 "
-        "clamped and the top corners loaded; brochurefold the shipped Origami Simulator SVG "
-        "SimpleFolds/brochurefold.svg (automatic supports).  Each refold is Newton from the base state "
+        f"Patterns (none used by the tests of barhinge.sensitivity): {cases}.  {described}.  "
+        "Each refold is Newton from the base state "
         f"to 1e-12.  Total CPU {fmt(r['cpu_s'], 3)} s, without Numba's one-time compilation of the "
         "kernels (about 35 s of CPU on a cold cache, on the 2-core development machine), which an "
         "untimed warm-up before each point absorbs.\n\n"
