@@ -45,6 +45,7 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
+from numba import njit
 
 from .. import options
 from ..errors import SceneError
@@ -208,15 +209,16 @@ class PhysicalStiffness:
             panel = np.arange(len(faces))
         order = np.argsort(panel, kind="stable")
         bounds = np.flatnonzero(np.diff(np.concatenate([[-1], panel[order], [-2]])))
+        single = order[bounds[:-1][np.diff(bounds) == 1]]
+        if len(single):
+            # a one-triangle panel gives each of its three bars the triangle's rule (a bar lies
+            # on at most two triangles, so the order of the additions does not change a bit)
+            ids = _side_bars(topology.bars, faces[single], len(topology.x0))
+            perimeter = (lengths[ids[:, 0]] + lengths[ids[:, 1]]) + lengths[ids[:, 2]]
+            np.add.at(area, ids, self.triangle_bar_area(topology.face_areas[single], perimeter)[:, None])
         for start, stop in zip(bounds[:-1], bounds[1:]):
-            tris = faces[order[start:stop]]
-            if len(tris) == 1:
-                a, b, c = tris[0].tolist()
-                ids = [bar_index[_key(a, b)], bar_index[_key(b, c)], bar_index[_key(c, a)]]
-                s = topology.face_areas[order[start]]
-                area[ids] += self.triangle_bar_area(s, lengths[ids].sum())
-            else:
-                self._panel_areas(tris, topology, bar_index, area)
+            if stop - start > 1:
+                self._panel_areas(faces[order[start:stop]], topology, bar_index, area)
         return area
 
     def _panel_areas(self, tris: np.ndarray, topology: Topology, bar_index: dict, area: np.ndarray) -> None:
@@ -317,13 +319,10 @@ class PhysicalStiffness:
         contrib = bar_k[:, None] * np.abs(t) * (2.0 * np.abs(t).sum(axis=1))[:, None]
         np.add.at(rows, b[:, 0], contrib)
         np.add.at(rows, b[:, 1], contrib)
-        g = np.zeros((4, 3))
         for hinges, ks in ((topology.fold_hinges, fold_k), (topology.facet_hinges, facet_k)):
-            for (u, v, wl, wr), k in zip(hinges.tolist(), ks):
-                fold_angle_gradient(x, u, v, wl, wr, g)
-                l1 = np.abs(g).sum()
-                for node, gi in zip((u, v, wl, wr), g):
-                    rows[node] += k * np.abs(gi) * l1
+            if len(hinges):
+                _add_hinge_rows(x, np.ascontiguousarray(hinges, dtype=np.int64),
+                                np.ascontiguousarray(ks, dtype=np.float64), rows)
         return float(np.sqrt((rows / masses[:, None]).max()))
 
     @staticmethod
@@ -347,6 +346,51 @@ class PhysicalStiffness:
     @classmethod
     def from_dict(cls, data: dict) -> "PhysicalStiffness":
         return cls(**{k: v for k, v in data.items() if k != "preset"})
+
+
+def _side_bars(bars: np.ndarray, tri: np.ndarray, n: int) -> np.ndarray:
+    """Index into ``bars`` (nb, 2) of the sides (a, b), (b, c), (c, a) of each triangle (m, 3).
+
+    Raises
+    ------
+    SceneError
+        If a side is not a bar (a mesh whose triangles and bars disagree).
+    """
+    key = np.minimum(bars[:, 0], bars[:, 1]).astype(np.int64) * n + np.maximum(bars[:, 0], bars[:, 1])
+    order = np.argsort(key)
+    sides = np.stack([tri, np.roll(tri, -1, axis=1)], axis=2).astype(np.int64)  # (m, 3, 2)
+    want = sides.min(axis=2) * n + sides.max(axis=2)
+    at = np.minimum(np.searchsorted(key[order], want), len(key) - 1)
+    found = order[at]
+    if not np.array_equal(key[found], want):
+        t, side = np.argwhere(key[found] != want)[0]
+        raise SceneError(f"PhysicalStiffness: side {side} of triangle {tri[t].tolist()} is not a bar")
+    return found
+
+
+@njit(cache=True)
+def _add_hinge_rows(x, hinges, ks, rows):
+    """Add every hinge's ``k |g_d| |g|_1`` (`PhysicalStiffness._omega_bound`) into ``rows`` (n, 3).
+
+    ``|g|_1`` is summed in NumPy's pairwise order for 12 entries (eight partial sums
+    combined as a tree, then the last four in turn), so the bound, and the time step set by
+    it, are those of ``np.abs(g).sum()`` to the bit.
+    """
+    g = np.zeros((4, 3))
+    flat = np.zeros(12)
+    for h in range(hinges.shape[0]):
+        u, v, wl, wr = hinges[h, 0], hinges[h, 1], hinges[h, 2], hinges[h, 3]
+        fold_angle_gradient(x, u, v, wl, wr, g)
+        for i in range(4):
+            for d in range(3):
+                flat[3 * i + d] = abs(g[i, d])
+        l1 = ((flat[0] + flat[1]) + (flat[2] + flat[3])) + ((flat[4] + flat[5]) + (flat[6] + flat[7]))
+        for i in range(8, 12):
+            l1 += flat[i]
+        k = ks[h]
+        for i, node in enumerate((u, v, wl, wr)):
+            for d in range(3):
+                rows[node, d] += k * flat[3 * i + d] * l1
 
 
 def _key(a: int, b: int) -> tuple[int, int]:
