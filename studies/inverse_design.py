@@ -556,7 +556,7 @@ def run(config: dict, map_points) -> dict:
         "saddle_solve_ratio", ratio, config["ratio_goal"], kind="performance",
         text=f"fitting the {adj['n']} fold targets of a {adj['cells']} x {adj['cells']} Miura-ori to the "
              "saddle, L-BFGS-B with the adjoint gradient takes this many times fewer equilibrium solves "
-             "than with its own forward differences, same options, both to convergence (issue 28's goal: "
+             "than with its own forward differences, same options, both to convergence (the sensitivity goal: "
              f">= {config['ratio_goal']:g}x on >= {config['min_targets']} targets)")
     if adj["n"] < config["min_targets"]:
         ratio_claim = ratio_claim.not_checked(f"{adj['n']} fold targets, fewer than the goal's "

@@ -610,12 +610,19 @@ def run_summary(docs: Sequence[dict], errors: Sequence[str], status: int) -> str
     return f"summary: {studies}; claims: {claims}; exit {status}"
 
 
-def _cmd_status(args: argparse.Namespace) -> int:
+def _cmd_status(args: argparse.Namespace, studies: dict[str, Study]) -> int:
     out = _out(args)
     if not out.is_dir():
         raise StudyError(f"{out}: no such folder; pass --out DIR")
     rows = report_status(out)
-    if not rows:
+    # the shipped reports are the registered studies': one without a report is missing there
+    # (another folder holds what its runs wrote, so nothing is missing from it)
+    shipped = out.resolve() == Path(DEFAULT_QUICK_OUT if args.quick else DEFAULT_OUT).resolve()
+    have = {r["study"] for r in rows}
+    missing = [name for name in studies if shipped and name not in have]
+    for name in missing:
+        print(f"{name}: registered, NO REPORT under {out} (run: python -m studies run {name})")
+    if not rows and not missing:
         print(f"{out}: no result.json under it")
         return EXIT_OK
     old_rule = f"no loaded record: any change under {', '.join(REPORT_DEPENDS)} counts"
@@ -632,8 +639,9 @@ def _cmd_status(args: argparse.Namespace) -> int:
             state += f" ({old_rule})"
         print(f"{r['study']}: {where}, {tree}, {state}")
     bad = [r["study"] for r in rows if r["dirty"] or r["stale"]]
-    print(f"status: {len(rows)} reports, {len(bad)} dirty or stale" + (f" ({', '.join(bad)})" if bad else ""))
-    return EXIT_FAILED_VERDICT if bad else EXIT_OK
+    print(f"status: {len(rows)} reports, {len(bad)} dirty or stale" + (f" ({', '.join(bad)})" if bad else "")
+          + (f", {len(missing)} registered without a report ({', '.join(missing)})" if missing else ""))
+    return EXIT_FAILED_VERDICT if bad or missing else EXIT_OK
 
 
 class Interrupted(KeyboardInterrupt):
@@ -672,7 +680,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             return _cmd_run(args, studies, argv)
         if args.command == "status":
-            return _cmd_status(args)
+            return _cmd_status(args, studies)
         if args.command == "report":
             for study in _select(studies, args.name):
                 render(study, _out(args) / study.name)

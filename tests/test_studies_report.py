@@ -275,3 +275,30 @@ def test_no_study_cites_an_issue_number():
     hits = [f"{p.name}:{i}: {line.strip()}" for p in sorted((ROOT / "studies").glob("*.py"))
             for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if pattern.search(line)]
     assert not hits, hits
+
+
+def test_status_names_registered_studies_without_a_shipped_report(tmp_path, capsys, monkeypatch):
+    """The shipped folder (reports/ of the working directory, the default) holds one report per
+    registered study: a study registered without one is listed and fails the status; another
+    folder is judged by what it holds."""
+    from studies.registry import discover
+
+    repo = tmp_path / "repo"
+    (repo / "barhinge").mkdir(parents=True)
+    (repo / "barhinge" / "model.py").write_text("x = 1\n")
+    _git(repo, "init", "-q")
+    _git(repo, "add", ".")
+    _git(repo, "commit", "-q", "-m", "code")
+    names = list(discover())
+    for name in names[1:]:
+        _report(repo, name, _git(repo, "rev-parse", "HEAD"), dirty=False)
+    _git(repo, "add", ".")
+    _git(repo, "commit", "-q", "-m", "reports")
+    monkeypatch.chdir(repo)
+    assert main(["status"]) == 1
+    out = capsys.readouterr().out
+    assert f"{names[0]}: registered, NO REPORT" in out
+    assert f"1 registered without a report ({names[0]})" in out
+    monkeypatch.chdir(tmp_path)  # the same folder, now not the shipped one of the working directory
+    assert main(["status", "--out", str(repo / "reports")]) == 0
+    assert "NO REPORT" not in capsys.readouterr().out
