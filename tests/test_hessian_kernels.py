@@ -80,6 +80,27 @@ def test_csr_pattern_merges_duplicates_like_scipy():
     assert indices.size == len(set(zip(rows.tolist(), cols.tolist())))
 
 
+@pytest.mark.parametrize("n", [1, 6, 300])
+def test_stencil_pattern_is_csr_pattern_of_its_dof_pairs(n):
+    """The block-wise build (node pairs, then 3 x 3 blocks) gives the structure and COO slots
+    that `csr_pattern` gives for every dof pair: terms of 2, 4 and 3 nodes, nodes repeated
+    within a stencil and across elements, an empty term."""
+    rng = np.random.default_rng(n)
+    stencils = [rng.integers(0, n, (2 * n, 2)), np.zeros((0, 4), np.int64),
+                rng.integers(0, n, (3 * n, 4)), rng.integers(0, n, (n, 3))]
+    rows, cols = [], []
+    for st in stencils:
+        m = (3 * st.shape[1]) ** 2 * len(st)
+        r, c = np.empty(m, np.int64), np.empty(m, np.int64)
+        assembly.stencil_pattern(st.astype(np.int64), r, c)
+        rows.append(r)
+        cols.append(c)
+    ref = assembly.csr_pattern(np.concatenate(rows), np.concatenate(cols), 3 * n)
+    pat = assembly.StencilPattern(n, stencils)
+    for ours, theirs, name in zip((pat.indptr, pat.indices, pat.slot), ref, ("indptr", "indices", "slot")):
+        assert ours.dtype == theirs.dtype and np.array_equal(ours, theirs), name
+
+
 def test_degenerate_hinge_writes_zero_block():
     """A wing on the hinge axis has no fold angle: its block is zero, as its gradient."""
     x = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, 0, 0], [0.5, -1, 0.2]])

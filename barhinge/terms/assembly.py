@@ -74,15 +74,11 @@ class StencilPattern:
     """
 
     def __init__(self, n_nodes: int, stencils):
+        stencils = [np.ascontiguousarray(st, dtype=np.int64) for st in stencils]
         sizes = [len(st) * (3 * st.shape[1]) ** 2 for st in stencils]
         self.n = 3 * int(n_nodes)
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
-        rows = np.empty(int(self.offsets[-1]), dtype=np.int64)
-        cols = np.empty_like(rows)
-        for t, st in enumerate(stencils):
-            a, b = self.offsets[t], self.offsets[t + 1]
-            stencil_pattern(np.ascontiguousarray(st, dtype=np.int64), rows[a:b], cols[a:b])
-        self.indptr, self.indices, self.slot = csr_pattern(rows, cols, self.n)
+        self.indptr, self.indices, self.slot = _block_pattern(int(n_nodes), stencils, self.offsets)
 
     def matrix(self, vals: np.ndarray) -> sp.csr_matrix:
         """The (3n x 3n) csr_matrix of the COO values ``vals`` (every term's, in order)."""
@@ -91,6 +87,74 @@ class StencilPattern:
         h = sp.csr_matrix((data, self.indices.copy(), self.indptr.copy()), shape=(self.n, self.n))
         h.has_sorted_indices = True
         return h
+
+
+def _block_pattern(n_nodes: int, stencils, offsets: np.ndarray):
+    """`csr_pattern` of the terms' COO pairs, built from the node pairs the stencils couple.
+
+    Every element couples the nodes of its stencil with full 3 x 3 blocks, so the dof
+    pattern is the node pattern with each entry a 3 x 3 block: row ``3 a + c`` holds, for
+    each node b coupled to a (sorted), the columns ``3 b, 3 b + 1, 3 b + 2``.  With the node
+    pattern's row pointer ``p`` and row lengths ``m``, entry ``(3 a + c, 3 b + d)`` is CSR slot
+    ``9 p_a + 3 m_a c + 3 j + d``, j the place of b in row a.  The node pairs are 9 times fewer
+    than the dof pairs, so their sort is that much cheaper; indptr, indices and slot are the
+    ones `csr_pattern` gives for the dof pairs (tests/test_hessian_kernels.py).
+    """
+    pair_sizes = [len(st) * st.shape[1] ** 2 for st in stencils]
+    key = np.empty(int(sum(pair_sizes)), dtype=np.int64)
+    at = 0
+    for st, size in zip(stencils, pair_sizes):
+        k = st.shape[1]
+        key[at:at + size] = (st[:, :, None] * n_nodes + st[:, None, :]).reshape(-1) if k else key[:0]
+        at += size
+    uniq, node_slot = np.unique(key, return_inverse=True)
+    node_slot = node_slot.astype(np.int64).reshape(-1)
+    rows, cols = uniq // n_nodes, uniq % n_nodes
+    ptr = np.searchsorted(rows, np.arange(n_nodes + 1)).astype(np.int64)
+    length = np.diff(ptr)
+    n = 3 * n_nodes
+    idx = np.int32 if max(n, 9 * uniq.size) < np.iinfo(np.int32).max else np.int64
+    indptr = np.empty(n + 1, dtype=np.int64)
+    indptr[:-1] = (9 * ptr[:-1, None] + 3 * length[:, None] * np.arange(3)).reshape(-1)
+    indptr[-1] = 9 * uniq.size
+    # row 3 a + c: for each coupled node b, in order, columns 3 b + (0, 1, 2)
+    block_cols = (3 * cols[:, None] + np.arange(3)).reshape(-1)  # (3 nnz_nodes,), row by row
+    indices = np.empty(9 * uniq.size, dtype=np.int64)
+    _fill_block_indices(ptr, block_cols, indices)
+    slot = np.empty(int(offsets[-1]), dtype=np.int64)
+    at = 0
+    for t, st in enumerate(stencils):
+        _block_slots(st, node_slot[at:at + pair_sizes[t]], ptr, length, slot[offsets[t]:offsets[t + 1]])
+        at += pair_sizes[t]
+    return indptr.astype(idx), indices.astype(idx), slot
+
+
+@njit(cache=True)
+def _fill_block_indices(ptr, block_cols, indices):
+    """Columns of the dof rows: node row a's 3 m_a block columns, once per component c."""
+    out = 0
+    for a in range(ptr.shape[0] - 1):
+        for c in range(3):
+            for j in range(3 * ptr[a], 3 * ptr[a + 1]):
+                indices[out] = block_cols[j]
+                out += 1
+
+
+@njit(cache=True)
+def _block_slots(stencils, node_slot, ptr, length, slot):
+    """CSR slot of every COO entry of the elements on ``stencils`` (ne, k), in
+    `stencil_pattern`'s order, from the node-pair slots ``node_slot`` (ne k^2,)."""
+    k = stencils.shape[1]
+    m = 3 * k
+    p = 0
+    for e in range(stencils.shape[0]):
+        for r in range(m):
+            a = stencils[e, r // 3]
+            c = r % 3
+            for s in range(m):
+                j = node_slot[(e * k + r // 3) * k + s // 3] - ptr[a]
+                slot[p] = 9 * ptr[a] + 3 * length[a] * c + 3 * j + s % 3
+                p += 1
 
 
 @njit(cache=True)
