@@ -34,11 +34,14 @@ directions).
 
 The machine is shared: compare figures of one run; CPU time, not wall time.
 
-Measured (2026-12-25, shared 2-core machine, load 4.5, CHOLMOD, defaults): one Newton
-iteration 0.378 s (factorisation 0.334); the adjoint w.r.t. all nine parameter kinds
-0.729 s on the folded Model (1.9x), 1.44 s on a fresh Model (3.8x: its Hessian pattern
-built too), 0.592 s repeated (1.6x), 2.50 s with the Scene (6.6x: a Model built); largest
-relative error against refolds 1.2e-7 (vertices), every other kind below 4e-8.
+Measured (2026-12-25, shared 2-core machine, load 2.5, CHOLMOD, defaults), after the
+Model's stiffness rules and the Hessian's pattern were made cheap to build (the same day,
+before: 2.2x, 2.7-3.7x, 1.8x and 4.0-5.2x): one Newton iteration 0.394 s (factorisation
+0.351); the adjoint w.r.t. all nine parameter kinds 0.897 s on the folded Model (2.3x),
+0.949 s on a fresh Model (2.4x: its Hessian pattern built too), 0.656 s repeated (1.7x),
+1.14 s with the Scene (2.9x: a Model built, what `bh.sensitivity(result, ...)` does by
+default); largest relative error against refolds 1.2e-7 (vertices), every other kind
+below 4e-8.
 
 Run:  OPENBLAS_NUM_THREADS=1 .venv/bin/python benchmarks/sensitivity_cost.py [--cells 50] [--repeat 3]
 """
