@@ -3,7 +3,7 @@ r"""Inverse design: three fits by adjoint gradients, their optima and their cost
 Three fits, each driven by `barhinge.sensitivity` (the adjoint: one linear solve per fold
 for every parameter at once):
 
-* **Miura design** (:func:`miura_design`, :func:`fit_miura_design`): the sector angle
+* **Miura design** (`studies.miura_design`): the sector angle
   ``alpha``, the panel ratio ``a/b`` and the fold percent ``p`` of a 2 x 2 Miura-ori
   (Origami Simulator's preset, unnormalised) fitted by SciPy's ``least_squares`` to three
   targets: the secant in-plane Poisson ratio ``nu = -(ln L2 - ln L1) / (ln S2 - ln S1)``
@@ -51,20 +51,19 @@ from pathlib import Path
 
 import numpy as np
 
+from studies.miura_design import fit_miura_design, miura_design, miura_jacobian_check
 from studies.report import Claim, disclosure, fmt, new_figure, save_figure, write_report_md
 
 NAME = "inverse_design"
 TITLE = "Inverse design: a Miura design, a saddle and L* fitted by adjoint gradients"
 
-#: The study imports the calibration and the cross-check's strip: they version its cache.
-CACHE_DEPENDS = ("barhinge", "fem_reference", "studies.calibration", "studies.crosscheck")
+#: The study imports the calibration, the cross-check's strip and the Miura design map: they
+#: version its cache.
+CACHE_DEPENDS = ("barhinge", "fem_reference", "studies.calibration", "studies.crosscheck",
+                 "studies.miura_design")
 
 SADDLE_C = 0.05  # saddle z = c (x^2 - y^2); the 3 x 3 sheet at 50 % fits c = 0.031
 
-#: Nodes (0, 0), (4, 0), (0, 4) of the 2 x 2 Miura-ori's 5 x 5 grid: the spans' ends.
-MIURA_CORNER, MIURA_FAR_X, MIURA_FAR_Y = 0, 20, 4
-#: Fold-percent offset of the secant Poisson ratio's second fold.
-SECANT_DP = 0.02
 
 CONFIG = {
     "miura": {"goal": [65.0, 1.5, 0.5], "start": [60.0, 1.0, 0.4],
@@ -114,158 +113,6 @@ DISCLOSURES = (
         "1 x 1 sheet in the study's first trial run (Newton raised); 1e-11 is the fits' own fold tolerance",
         "saddle_gradient_vs_refold: the refolds' round-off is larger, the claim's 1e-5 was not changed"),
 )
-
-
-# ------------------------------------------------------------------ the Miura design
-def miura_scene(alpha: float, percent: float, ratio: float = 1.0):
-    """The 2 x 2 Miura-ori with sector angle ``alpha`` (rad) and panel sides a = ``ratio``,
-    b = 1, Origami Simulator's preset unnormalised (its vertex derivative needs that)."""
-    import barhinge as bh
-
-    mesh = bh.triangulate(bh.patterns.miura(2, 2, ratio, 1.0, alpha))
-    return bh.Scene(mesh, stiffness=bh.OrigamiSimulator(normalise=False), percent=percent)
-
-
-def log_span(node: int):
-    """The quantity ln |p_node - p_corner| (a callable of `barhinge.sensitivity`): value and
-    gradient (n, 3) of the (n, 3) positions, pattern length."""
-
-    def q(pos):
-        diff = pos[node] - pos[MIURA_CORNER]
-        g = np.zeros_like(pos)
-        g[node], g[MIURA_CORNER] = diff / (diff @ diff), -diff / (diff @ diff)
-        return 0.5 * float(np.log(diff @ diff)), g
-
-    return q
-
-
-def dvertices(alpha: float, ratio: float, eps: float = 1e-6):
-    """d(flat vertices)/d(alpha) and d(flat vertices)/d(ratio), each (n, 3): central
-    differences of `barhinge.patterns.miura`'s closed-form coordinates."""
-    import barhinge as bh
-
-    def v(d_alpha, d_ratio):
-        return bh.patterns.miura(2, 2, ratio + d_ratio, 1.0, alpha + d_alpha).vertices
-
-    return (v(eps, 0) - v(-eps, 0)) / (2 * eps), (v(0, eps) - v(0, -eps)) / (2 * eps)
-
-
-def log_spans(z, dp: float = 0.0, tol: float = 1e-12):
-    """(ln S, ln L) of z = (alpha, ratio, p) folded at p + dp, their gradients in z (2, 3),
-    and the fold (`barhinge.Result`)."""
-    import barhinge as bh
-
-    alpha, ratio, percent = z
-    res = bh.fold(miura_scene(alpha, percent + dp, ratio), solver="newton", tol=tol)
-    dv_alpha, dv_ratio = dvertices(alpha, ratio)
-    values, grads = [], []
-    for node in (MIURA_FAR_X, MIURA_FAR_Y):
-        d = bh.sensitivity(res, log_span(node), ["vertices", "percent"])
-        values.append(log_span(node)(res.positions)[0])
-        grads.append([np.sum(d["vertices"] * dv_alpha), np.sum(d["vertices"] * dv_ratio), d["percent"]])
-    return np.array(values), np.array(grads), res
-
-
-def design_values(s1: float, l1: float, s2: float, l2: float) -> np.ndarray:
-    """(nu, ln(L/S), ln S) of the log spans at p (s1, l1) and at p + `SECANT_DP` (s2, l2)."""
-    return np.array([-(l2 - l1) / (s2 - s1), l1 - s1, s1])
-
-
-def miura_design(z, tol: float = 1e-12):
-    """The design map z = (alpha, ratio, p) -> (nu, ln(L/S), ln S) and its Jacobian (3, 3).
-
-    Two folds (at p and p + `SECANT_DP`), each with two adjoint sensitivities; the
-    Jacobian of the secant Poisson ratio by the quotient rule."""
-    (s1, l1), (gs1, gl1), _ = log_spans(z, tol=tol)
-    (s2, l2), (gs2, gl2), _ = log_spans(z, SECANT_DP, tol=tol)
-    g_nu = -((gl2 - gl1) * (s2 - s1) - (l2 - l1) * (gs2 - gs1)) / (s2 - s1) ** 2
-    return design_values(s1, l1, s2, l2), np.array([g_nu, gl1 - gs1, gs1])
-
-
-def fit_miura_design(goal, z0, rows, bounds, *, tol: float = 1e-12, fit_tol: float = 1e-12) -> dict:
-    """z fitted by ``least_squares`` (trust region, bounds) to ``goal[rows]`` from ``z0``.
-
-    Parameters
-    ----------
-    goal : array_like, shape (3,)
-        Targets (nu, ln(L/S), ln S).
-    z0 : array_like, shape (3,)
-        Start (alpha rad, ratio, percent).
-    rows : sequence of int
-        Which targets are fitted.
-    bounds : (array_like, array_like)
-        Lower and upper bounds of z, shape (3,) each.
-    tol : float
-        Relative residual of every fold (Newton).
-    fit_tol : float
-        ``least_squares``' xtol, ftol and gtol.
-
-    Returns
-    -------
-    dict
-        ``z`` (3,), ``miss`` (3,) = design(z) - goal (every target, fitted or not),
-        ``solves`` (folds), ``status`` and ``message`` of ``least_squares``, ``success``.
-    """
-    import scipy.optimize
-
-    goal, rows, seen = np.asarray(goal, float), list(rows), {}
-
-    def evaluate(z):  # least_squares asks for values and Jacobian apart
-        if tuple(z) not in seen:
-            seen[tuple(z)] = miura_design(z, tol)
-        return seen[tuple(z)]
-
-    f = scipy.optimize.least_squares(lambda z: evaluate(z)[0][rows] - goal[rows], np.asarray(z0, float),
-                                     jac=lambda z: evaluate(z)[1][rows], bounds=bounds,
-                                     xtol=fit_tol, ftol=fit_tol, gtol=fit_tol)
-    return {"z": f.x.tolist(), "miss": (evaluate(f.x)[0] - goal).tolist(), "solves": 2 * len(seen),
-            "status": int(f.status), "message": str(f.message), "success": bool(f.success)}
-
-
-def miura_jacobian_check(z, steps, tol: float = 1e-12) -> dict:
-    """The adjoint Jacobian of :func:`miura_design` at ``z`` against refolded differences.
-
-    Column k: the two folds at z (p and p + `SECANT_DP`) are refolded by Newton from their
-    own states (`barhinge.sensitivities.refold.refold`) with z_k moved by +-h and +-h/2 (the
-    flat vertices moved by the generator's exact change for alpha and the ratio, the
-    percent for p), the design values recomputed from the refolded spans, and the central
-    differences combined by Richardson, ``(4 D(h/2) - D(h)) / 3``.
-
-    Returns
-    -------
-    dict
-        ``adjoint`` and ``richardson`` (3, 3), ``step`` (3, 3) = |D(h) - D(h/2)|, and
-        ``error``: the relative Frobenius norm of adjoint - richardson.
-    """
-    import barhinge as bh
-    from barhinge.sensitivities import refold
-    from barhinge.sensitivities.quantities import resolve
-
-    z = np.asarray(z, float)
-    adjoint = miura_design(z, tol)[1]
-    alpha, ratio, percent = z
-    bases = [log_spans(z, dp, tol)[2] for dp in (0.0, SECANT_DP)]
-    flat = bh.patterns.miura(2, 2, ratio, 1.0, alpha).vertices
-
-    def values(k, s):
-        spans = []
-        for res in bases:
-            if k == 2:
-                model, x = refold.refold(res.scene, res, "percent", s, tol)
-            else:
-                dz = np.zeros(2)
-                dz[k] = s
-                moved = bh.patterns.miura(2, 2, ratio + dz[1], 1.0, alpha + dz[0]).vertices
-                model, x = refold.refold(res.scene, res, "vertices", moved - flat, tol)
-            spans += [resolve(model, x, log_span(n)).value for n in (MIURA_FAR_X, MIURA_FAR_Y)]
-        return design_values(*spans)
-
-    rich, step = np.zeros((3, 3)), np.zeros((3, 3))
-    for k, h in enumerate(steps):
-        d1, d2 = ((values(k, s) - values(k, -s)) / (2 * s) for s in (h, h / 2))
-        rich[:, k], step[:, k] = (4 * d2 - d1) / 3, np.abs(d1 - d2)
-    return {"adjoint": adjoint.tolist(), "richardson": rich.tolist(), "step": step.tolist(),
-            "error": float(np.linalg.norm(adjoint - rich) / np.linalg.norm(rich))}
 
 
 # ------------------------------------------------------------------ fold targets to a shape
@@ -547,92 +394,109 @@ def run(config: dict, map_points) -> dict:
     adj, dif = map_points(saddle_point, points(config))
     grad = map_points(saddle_gradient_point, [{"cells": adj["cells"], "x": adj["x"],
                                                **config["saddle_check"]}])[0]
+    return {
+        "miura": miura, "saddle": {"adjoint": adj, "differences": dif}, "saddle_gradient": grad,
+        "calibration": calib, "solve_ratio": dif["solves"] / adj["solves"],
+        "mismatch_relative_difference": abs(dif["fun"] - adj["fun"]) / adj["fun"],
+        "disclosures": list(DISCLOSURES),
+        "claims": (_miura_claims(miura, config) + _saddle_claims(adj, dif, grad, config)
+                   + _calibration_claims(calib, config)),
+    }
+
+
+def _miura_claims(miura: dict, config: dict) -> list:
+    """The Poisson-ratio Miura fit's claims (module doc)."""
     m3, m2 = miura["fits"]["3"], miura["fits"]["2"]
     z_off = np.abs(np.array(m3["z"]) - np.array(miura["goal_z"])) / np.abs(miura["goal_z"])
-    ratio = dif["solves"] / adj["solves"]
-    unconverged = sum(not r["success"] for r in (adj, dif))
-    rel_diff = abs(dif["fun"] - adj["fun"]) / adj["fun"]
+    mt = config["miura"]
+    return [
+        Claim.at_most(
+            "miura_design_recovered", float(z_off.max()) if m3["success"] else math.nan,
+            mt["design_rtol"], kind="verification",
+            text="least_squares (its own status: converged) fits the sector angle, panel ratio and "
+                 "fold percent of a 2 x 2 Miura-ori to the Poisson ratio, aspect ratio and folded size "
+                 f"of the design {mt['goal'][0]:g} deg, {mt['goal'][1]:g}, {100 * mt['goal'][2]:g} % "
+                 f"from the start {mt['start'][0]:g} deg, {mt['start'][1]:g}, {100 * mt['start'][2]:g} %, "
+                 "and recovers that design to this largest relative error per unknown"),
+        Claim.at_most(
+            "miura_targets_met", float(np.abs(m3["miss"]).max()), mt["miss_tol"], kind="verification",
+            text="at the three-target fit, nu, ln(L/S) and ln S meet their targets to this largest "
+                 "absolute miss"),
+        Claim.limitation(
+            "miura_two_targets_underdetermined", abs(m2["miss"][2]), relative=False,
+            text="with the Poisson ratio and the aspect ratio alone (two targets, three unknowns) "
+                 "the fit stops on the curve of exact solutions, not at the design: the |ln S| it "
+                 "misses by (the folded size it was not asked for)"),
+        Claim.at_most(
+            "miura_jacobian_vs_refold", miura["jacobian"]["error"], config["gradient_rtol"],
+            kind="verification",
+            text="at the fitted design, the adjoint Jacobian of (nu, ln(L/S), ln S) in (alpha, ratio, "
+                 "p) matches Richardson-extrapolated central differences of Newton refolds (1e-12, "
+                 "from the fit's two folds) to this relative Frobenius error"),
+    ]
+
+
+def _saddle_claims(adj: dict, dif: dict, grad: dict, config: dict) -> list:
+    """The saddle fits' claims: convergence, the solve ratio, the optimum, the gradient."""
     ratio_claim = Claim.at_least(
-        "saddle_solve_ratio", ratio, config["ratio_goal"], kind="performance",
+        "saddle_solve_ratio", dif["solves"] / adj["solves"], config["ratio_goal"], kind="performance",
         text=f"fitting the {adj['n']} fold targets of a {adj['cells']} x {adj['cells']} Miura-ori to the "
              "saddle, L-BFGS-B with the adjoint gradient takes this many times fewer equilibrium solves "
-             "than with its own forward differences, same options, both to convergence (the sensitivity goal: "
-             f">= {config['ratio_goal']:g}x on >= {config['min_targets']} targets)")
+             "than with its own forward differences, same options, both to convergence (the sensitivity "
+             f"goal: >= {config['ratio_goal']:g}x on >= {config['min_targets']} targets)")
     if adj["n"] < config["min_targets"]:
         ratio_claim = ratio_claim.not_checked(f"{adj['n']} fold targets, fewer than the goal's "
                                               f"{config['min_targets']}")
-    mt = config["miura"]
-    return {
-        "miura": miura, "saddle": {"adjoint": adj, "differences": dif}, "saddle_gradient": grad,
-        "calibration": calib, "solve_ratio": ratio, "mismatch_relative_difference": rel_diff,
-        "disclosures": list(DISCLOSURES),
-        "claims": [
-            Claim.at_most(
-                "miura_design_recovered", float(z_off.max()) if m3["success"] else math.nan,
-                mt["design_rtol"], kind="verification",
-                text="least_squares (its own status: converged) fits the sector angle, panel ratio and "
-                     "fold percent of a 2 x 2 Miura-ori to the Poisson ratio, aspect ratio and folded size "
-                     f"of the design {mt['goal'][0]:g} deg, {mt['goal'][1]:g}, {100 * mt['goal'][2]:g} % "
-                     f"from the start {mt['start'][0]:g} deg, {mt['start'][1]:g}, {100 * mt['start'][2]:g} %, "
-                     "and recovers that design to this largest relative error per unknown"),
-            Claim.at_most(
-                "miura_targets_met", float(np.abs(m3["miss"]).max()), mt["miss_tol"], kind="verification",
-                text="at the three-target fit, nu, ln(L/S) and ln S meet their targets to this largest "
-                     "absolute miss"),
-            Claim.limitation(
-                "miura_two_targets_underdetermined", abs(m2["miss"][2]), relative=False,
-                text="with the Poisson ratio and the aspect ratio alone (two targets, three unknowns) "
-                     "the fit stops on the curve of exact solutions, not at the design: the |ln S| it "
-                     "misses by (the folded size it was not asked for)"),
-            Claim.at_most(
-                "miura_jacobian_vs_refold", miura["jacobian"]["error"], config["gradient_rtol"],
-                kind="verification",
-                text="at the fitted design, the adjoint Jacobian of (nu, ln(L/S), ln S) in (alpha, ratio, "
-                     "p) matches Richardson-extrapolated central differences of Newton refolds (1e-12, "
-                     "from the fit's two folds) to this relative Frobenius error"),
-            Claim.at_most(
-                "saddle_fits_converge", float(unconverged), 0.0, kind="verification",
-                text="both saddle fits (adjoint and finite-difference gradients) stop on L-BFGS-B's own "
-                     "convergence test, not on the iteration limit or a failed line search: the number "
-                     "that did not"),
-            ratio_claim,
-            Claim.within(
-                "saddle_same_mismatch", dif["fun"], adj["fun"], rtol=config["mismatch_rtol"],
-                kind="performance",
-                text="the finite-difference fit reaches the adjoint fit's mismatch to this relative "
-                     "tolerance: the fewer solves buy the same optimum in value (the fitted targets "
-                     "need not agree: a flat valley)"),
-            Claim.at_most(
-                "saddle_gradient_vs_refold", grad["error"], config["gradient_rtol"], kind="verification",
-                text="at the adjoint fit's optimum, the adjoint gradient of the saddle mismatch matches "
-                     "Richardson-extrapolated central differences of Newton refolds "
-                     f"({config['saddle_check']['tol']:g}) along the gradient and "
-                     f"{config['saddle_check']['directions']} random directions: max |a.v - R| / ||a||"),
-            Claim.at_most(
-                "calibration_matches_shell", abs(calib["error_fitted"]), calib["match_tol"],
-                kind="validation",
-                text="with the fitted L*, the bar-and-hinge compliance of the hinged strip's three-point "
-                     "bending equals the facet shell's (fem_reference, Richardson extrapolated; no code "
-                     "shared with the bar-and-hinge model) to this relative error; least_squares "
-                     "converged (fit_crease_length_scale refuses otherwise)"),
-            Claim.within(
-                "calibration_shell_vs_closed_form", calib["compliance_shell"], calib["closed_form"],
-                rtol=1e-6, kind="verification",
-                text="the shell's compliance, the calibration's target, matches the strip's closed form "
-                     "(beam plus crease spring at the paper's L*) to this relative tolerance"),
-            Claim.limitation(
-                "calibration_gap_before_fit", calib["error_start"], reference=calib["compliance_shell"],
-                text="at the paper's L* the bar-and-hinge strip is stiffer than the shell: relative "
-                     "compliance error c(L*_0) / c_shell - 1, the gap the calibration closes"),
-            Claim.at_most(
-                "calibration_derivative_vs_refold",
-                abs(calib["adjoint"] - calib["richardson"]) / abs(calib["richardson"]),
-                config["gradient_rtol"], kind="verification",
-                text="at the fitted L*, the adjoint dc/dL* matches Richardson-extrapolated central "
-                     "differences of Newton refolds (1e-8: the strip stagnates at 1.6e-9) to this "
-                     "relative error"),
-        ],
-    }
+    unconverged = sum(not r["success"] for r in (adj, dif))
+    return [
+        Claim.at_most(
+            "saddle_fits_converge", float(unconverged), 0.0, kind="verification",
+            text="both saddle fits (adjoint and finite-difference gradients) stop on L-BFGS-B's own "
+                 "convergence test, not on the iteration limit or a failed line search: the number "
+                 "that did not"),
+        ratio_claim,
+        Claim.within(
+            "saddle_same_mismatch", dif["fun"], adj["fun"], rtol=config["mismatch_rtol"],
+            kind="performance",
+            text="the finite-difference fit reaches the adjoint fit's mismatch to this relative "
+                 "tolerance: the fewer solves buy the same optimum in value (the fitted targets "
+                 "need not agree: a flat valley)"),
+        Claim.at_most(
+            "saddle_gradient_vs_refold", grad["error"], config["gradient_rtol"], kind="verification",
+            text="at the adjoint fit's optimum, the adjoint gradient of the saddle mismatch matches "
+                 "Richardson-extrapolated central differences of Newton refolds "
+                 f"({config['saddle_check']['tol']:g}) along the gradient and "
+                 f"{config['saddle_check']['directions']} random directions: max |a.v - R| / ||a||"),
+    ]
+
+
+def _calibration_claims(calib: dict, config: dict) -> list:
+    """The L* calibration's claims against the shell."""
+    return [
+        Claim.at_most(
+            "calibration_matches_shell", abs(calib["error_fitted"]), calib["match_tol"],
+            kind="validation",
+            text="with the fitted L*, the bar-and-hinge compliance of the hinged strip's three-point "
+                 "bending equals the facet shell's (fem_reference, Richardson extrapolated; no code "
+                 "shared with the bar-and-hinge model) to this relative error; least_squares "
+                 "converged (fit_crease_length_scale refuses otherwise)"),
+        Claim.within(
+            "calibration_shell_vs_closed_form", calib["compliance_shell"], calib["closed_form"],
+            rtol=1e-6, kind="verification",
+            text="the shell's compliance, the calibration's target, matches the strip's closed form "
+                 "(beam plus crease spring at the paper's L*) to this relative tolerance"),
+        Claim.limitation(
+            "calibration_gap_before_fit", calib["error_start"], reference=calib["compliance_shell"],
+            text="at the paper's L* the bar-and-hinge strip is stiffer than the shell: relative "
+                 "compliance error c(L*_0) / c_shell - 1, the gap the calibration closes"),
+        Claim.at_most(
+            "calibration_derivative_vs_refold",
+            abs(calib["adjoint"] - calib["richardson"]) / abs(calib["richardson"]),
+            config["gradient_rtol"], kind="verification",
+            text="at the fitted L*, the adjoint dc/dL* matches Richardson-extrapolated central "
+                 "differences of Newton refolds (1e-8: the strip stagnates at 1.6e-9) to this "
+                 "relative error"),
+    ]
 
 
 # ------------------------------------------------------------------ report

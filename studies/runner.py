@@ -615,11 +615,9 @@ def _cmd_status(args: argparse.Namespace, studies: dict[str, Study]) -> int:
     if not out.is_dir():
         raise StudyError(f"{out}: no such folder; pass --out DIR")
     rows = report_status(out)
-    # the shipped reports are the registered studies': one without a report is missing there
-    # (another folder holds what its runs wrote, so nothing is missing from it)
+    # the shipped folder holds a report per registered study (another, what its runs wrote)
     shipped = out.resolve() == Path(DEFAULT_QUICK_OUT if args.quick else DEFAULT_OUT).resolve()
-    have = {r["study"] for r in rows}
-    missing = [name for name in studies if shipped and name not in have]
+    missing = [name for name in studies if shipped and name not in {r["study"] for r in rows}]
     for name in missing:
         print(f"{name}: registered, NO REPORT under {out} (run: python -m studies run {name})")
     if not rows and not missing:
