@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 import barhinge as bh
+from _creased_sheets import creased_union_jack
 from barhinge.errors import SensitivityError
-from barhinge.pattern import generators as patterns
 from barhinge.sensitivities import refold
 
 #: Relative error of the adjoint against the extrapolated differences (issue 28's goal).
@@ -34,14 +34,8 @@ def strip():
     """A union-jack 3 x 3 sheet with a mountain crease at x = 2/3 folded to 40 % of -90 deg, the
     two left columns of nodes held and the right edge loaded out of plane: no rigid motion
     left, plates condensed at the border and the crease (14 of 18), membranes strained."""
-    sheet = patterns.flat_sheet("union_jack", 3)
+    sheet, on = creased_union_jack(3, 2.0 / 3.0)
     v = sheet.vertices
-    on = np.isclose(v[sheet.edges, 0], 2.0 / 3.0).all(axis=1)
-    assign = sheet.assignments.copy()
-    assign[on] = "M"
-    angles = sheet.fold_angles.copy()
-    angles[on] = -np.pi / 2
-    sheet = sheet.copy(assignments=assign, fold_angles=angles)
     right = np.flatnonzero(np.isclose(v[:, 0], 1.0))
     held = [int(i) for i in np.flatnonzero(v[:, 0] < 0.5)]
     scene = bh.Scene(sheet, stiffness=MATERIAL, percent=0.4, supports=held,

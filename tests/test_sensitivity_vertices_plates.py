@@ -19,8 +19,8 @@ import pytest
 from scipy.spatial import Delaunay
 
 import barhinge as bh
+from _creased_sheets import creased_union_jack
 from barhinge.errors import SensitivityError
-from barhinge.pattern import generators as patterns
 from barhinge.sensitivities import refold
 from barhinge.sensitivities import rest_geometry_plates as rg
 from barhinge.terms import plates as pl
@@ -167,14 +167,8 @@ def _sheet(cells, crease_x, held_x):
     """A union-jack sheet with a mountain crease at x = crease_x folded to 40 % of -90 deg, the
     nodes left of held_x clamped, the right edge loaded out of plane; bars, fold hinges and
     panel bending (PhysicalStiffness(panels="continuum")), no membranes."""
-    sheet = patterns.flat_sheet("union_jack", cells)
+    sheet, on = creased_union_jack(cells, crease_x)
     v = sheet.vertices
-    on = np.isclose(v[sheet.edges, 0], crease_x).all(axis=1)
-    assign = sheet.assignments.copy()
-    assign[on] = "M"
-    angles = sheet.fold_angles.copy()
-    angles[on] = -np.pi / 2
-    sheet = sheet.copy(assignments=assign, fold_angles=angles)
     right = np.flatnonzero(np.isclose(v[:, 0], 1.0))
     material = bh.PhysicalStiffness(E=10.0, nu=0.3, t=0.05, crease_length_scale=1.0, panels="continuum")
     return bh.Scene(sheet, stiffness=material, percent=0.4, terms=("bars", "fold_hinges", "panel_bending"),
