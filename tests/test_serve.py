@@ -187,6 +187,107 @@ def test_one_bad_message_never_stops_the_socket(server):
 
     assert _run(no_token()) == 403
 
+    async def other_origin():  # a page of another site, token or not: its socket is refused
+        async with aiohttp.ClientSession() as http:
+            with pytest.raises(aiohttp.WSServerHandshakeError) as exc:
+                await http.ws_connect(f"ws://127.0.0.1:{server.port}/ws?token={server.token}",
+                                      origin="http://evil.example")
+            return exc.value.status
+
+    assert _run(other_origin()) == 403
+
+
+async def _frames_until(ws, stop, timeout=30.0, ack=True):
+    """Read the socket until ``stop(frames, certificates)``: the frames ``(seq, percent, x)`` and certificates.
+
+    Each frame is acknowledged as drawn (``ack``), as the page does.
+    """
+    import aiohttp
+
+    frames, certificates, t0 = [], [], time.time()
+    while not stop(frames, certificates):
+        assert time.time() - t0 < timeout, (len(frames), len(certificates))
+        msg = await ws.receive(timeout=timeout)
+        if msg.type == aiohttp.WSMsgType.BINARY:
+            seq, p, x, _ = decode_frame(msg.data)
+            frames.append((seq, p, x.astype(float)))
+            if ack:
+                await ws.send_str(json.dumps({"type": "drawn", "seq": seq}))
+        elif msg.type == aiohttp.WSMsgType.TEXT and json.loads(msg.data)["type"] == "certificate":
+            certificates.append(json.loads(msg.data)["certificate"])
+    return frames, certificates
+
+
+def test_a_slow_page_gets_the_newest_state_and_the_ones_between_are_dropped(server):
+    import aiohttp
+
+    async def slow():
+        async with aiohttp.ClientSession() as http:
+            ws_url = f"ws://127.0.0.1:{server.port}/ws?token={server.token}"
+            async with http.ws_connect(ws_url, origin=server.origin) as ws:
+                assert json.loads((await ws.receive(timeout=30)).data)["type"] == "pattern"
+                target = 0.9 if server.session.percent < 0.5 else 0.1  # the sheet moves for a while
+                await ws.send_str(json.dumps({"type": "percent", "value": target}))
+                # a page that does not draw: one frame sent, then nothing until it says "drawn"
+                first, _ = await _frames_until(ws, lambda f, c: len(f) == 1, ack=False)
+                late = []
+                try:
+                    late, _ = await _frames_until(ws, lambda f, c: len(f) == 1, timeout=0.8, ack=False)
+                except (AssertionError, asyncio.TimeoutError):
+                    pass
+                states = server.session.seq  # the states the solver made meanwhile
+                await ws.send_str(json.dumps({"type": "drawn", "seq": first[0][0]}))
+                (seq, p, _), = (await _frames_until(ws, lambda f, c: len(f) == 1, ack=False))[0]
+                return first[0][0], late, states, seq, p, target
+
+    first, late, states, seq, p, target = _run(slow())
+    assert late == []  # nothing queued behind the frame not yet drawn
+    # the solver went on (states first + 1 .. states); the page then gets the newest, the ones between
+    # were dropped, not queued
+    assert states - first >= 2 and seq >= states and p == pytest.approx(target)
+
+
+def test_a_slider_move_retargets_the_running_solve_without_restarting_it(tmp_path):
+    from barhinge.live.session import Session
+
+    frames, events = [], []
+
+    def publish(kind, payload):
+        events.append(kind)
+        if kind == "frame":
+            frames.append(decode_frame(payload))
+
+    def until(ok, timeout=60.0):
+        t0 = time.time()
+        while not ok():
+            assert time.time() - t0 < timeout, events[-5:]
+            time.sleep(0.01)
+
+    # a sheet of 625 nodes: it takes some frames to fold (a small one folds within a frame or two)
+    s = Session(bh.triangulate(bh.patterns.miura(12, 12)), publish)
+    s.start()
+    try:
+        s.command({"type": "percent", "value": 0.9})
+        until(lambda: sum(p == pytest.approx(0.9) for _, p, _, _ in frames) >= 2)
+        state, steps = s.state, s.state.step
+        s.command({"type": "percent", "value": 0.3})  # the slider moves again while the sheet folds
+        until(lambda: "certificate" in events)
+        first = next(k for k, f in enumerate(frames) if f[1] == pytest.approx(0.3))
+        assert "certificate" not in events[:events.index("frame") + first]  # never settled at 90 %
+        last = frames[first - 1][2].astype(float)
+        assert _out_of_plane(last) > 1e-3 * np.ptp(last, axis=0).max()  # it was folding toward 90 %
+        # retargeted, not restarted: the same explicit state (velocities included) went on stepping
+        # (a chunk of ~12 ms is thousands of steps on this sheet, so positions alone cannot tell)
+        assert s.state is state and s.state.step > steps
+        assert frames[-1][1] == pytest.approx(0.3) and s.certificate.status == "converged"
+        # the export: the state shown, with the settled states as the FOLD file's frames
+        bh.save(s.export().result(60), tmp_path / "live.fold")
+        fold = json.loads((tmp_path / "live.fold").read_text(encoding="utf-8"))
+        assert len(fold["vertices_coords"]) == s.mesh.n_vertices
+        assert 1 + len(fold.get("file_frames", [])) >= len(s.frames) == 1, sorted(fold)
+    finally:
+        s.stop()
+
 
 # ------------------------------------------------------------------ the page in a browser
 @pytest.fixture(scope="module")

@@ -320,3 +320,91 @@ def test_stacked_layers_show_the_top_one_at_the_contact_thickness(browser, tmp_p
     assert top.mean() > 0.99 and hidden.mean() == 0.0, (top.mean(), hidden.mean())
     assert p.errors == []
     p.close()
+
+
+def _screen(page, i):
+    """Vertex i's place on the screen (CSS pixels), as the page projects it."""
+    return page.evaluate("""(i) => {
+        const v = barhingeViewer.V, c = document.getElementById("gl"), dpr = window.devicePixelRatio || 1;
+        const w = barhingeViewer.viewOf(c.width, c.height), R = w.R;
+        const d = [0, 1, 2].map(a => v.X[3 * i + a] - w.center[a]);
+        return [(w.ox + w.s * (R[0] * d[0] + R[1] * d[1] + R[2] * d[2])) / dpr,
+                (w.oy - w.s * (R[6] * d[0] + R[7] * d[1] + R[8] * d[2])) / dpr]; }""", i)
+
+
+def test_the_wheel_zooms_about_the_cursor_and_fit_frames_the_frame_shown(browser, pages):
+    p = Page(browser, pages["fold"])
+    n = p.page.evaluate("barhingeViewer.V.n")
+    w, h = p.page.evaluate("[innerWidth, innerHeight]")
+    where = np.array([_screen(p.page, i) for i in range(n)])
+    # fitted to the frame shown (the folded bird, not the flat sheet of frame 0): it spans most of
+    # the view's smaller side (the fit: 0.96 of it over the bounding box's diagonal)
+    assert np.ptp(where, axis=0).max() > 0.5 * min(w, h), np.ptp(where, axis=0)
+    # a vertex away from the centre (a zoom about the centre would move it by (f - 1) of its offset)
+    off = np.linalg.norm(where - [w / 2, h / 2], axis=1)
+    i = int(np.argmin(np.abs(off - 120)))
+    far = int(np.argmax(off))
+    x, y = where[i]
+    p.page.mouse.move(x, y)
+    p.page.mouse.wheel(0, -300)  # zoom in
+    zoom = p.page.evaluate("barhingeViewer.state.zoom")
+    assert zoom > 1.3
+    assert np.hypot(*(np.array(_screen(p.page, i)) - [x, y])) < 1.0  # the point under the cursor stays
+    assert np.hypot(*(np.array(_screen(p.page, far)) - where[far])) > 0.2 * off[far]  # the rest grows
+    p.page.keyboard.press("f")  # fit again
+    assert p.page.evaluate("barhingeViewer.state.zoom") == 1
+    np.testing.assert_allclose([_screen(p.page, k) for k in (i, far)], where[[i, far]], atol=1e-6)
+    assert p.errors == [] and p.blocked == []
+    p.close()
+
+
+def test_long_texts_wrap_inside_their_panels(browser, tmp_path):
+    """A long file name and a long certificate reason (unbroken words too) stay inside their panels."""
+    from barhinge.io.html import page
+
+    mesh = bh.triangulate(bh.patterns.miura(2, 2))
+    x = mesh.vertices_3d
+    frames = Frames("percent", [0.5], x[None], [0.5])
+    data = page_data(mesh, frames, "a_long_pattern_file_name_without_any_break_" * 6 + ".svg", "sub " * 60)
+    data["certificates"] = [{"status": "not converged", "residual": 1e-3, "tol": 1e-8, "reaction": 0.0,
+                             "stability": "not computed", "max_bar_strain": 0.01, "self_intersections": 0,
+                             "intersection_kinds": {},
+                             "reason": "Newton stopped: " + "x" * 400 + " " + "a long reason " * 40}]
+    out = tmp_path / "long.html"
+    out.write_text(page(data), encoding="utf-8")
+    p = Page(browser, out)
+    w = p.page.evaluate("innerWidth")
+    boxes = {}
+    for sel in ("#title", "#certificate", "#certificate .reason"):
+        el = p.page.locator(sel)
+        assert el.evaluate("e => e.scrollWidth <= e.clientWidth"), sel  # no text runs out sideways
+        boxes[sel] = el.bounding_box()
+    title, cert, reason = boxes["#title"], boxes["#certificate"], boxes["#certificate .reason"]
+    assert title["x"] + title["width"] < cert["x"]  # the title and the certificate do not overlap
+    assert cert["x"] <= reason["x"] and reason["x"] + reason["width"] <= cert["x"] + cert["width"]
+    assert cert["x"] + cert["width"] <= w
+    assert p.errors == [] and p.blocked == []
+    p.close()
+
+
+def test_a_colour_map_is_smooth_over_each_face(browser, tmp_path):
+    """Per-vertex colours interpolated over the faces: a ramp over 4 triangles shows many colours, not 4."""
+    mesh = bh.triangulate(bh.patterns.single_crease())
+    x = mesh.vertices_3d
+    assert len(mesh.faces) <= 4
+    frames = Frames("percent", [0.0], x[None], [0.0])
+    ramp = ((x[:, 0] - x[:, 0].min()) / np.ptp(x[:, 0]))[None]
+    out = tmp_path / "ramp.html"
+    write_html(mesh, frames, out, "ramp", maps={"ramp": ("ramp", "1", ramp)})
+    p = Page(browser, out)
+    p.page.evaluate("Object.assign(barhingeViewer.state, {yaw: 0, pitch: Math.PI / 2}); barhingeViewer.fit()")
+    p.page.select_option("#colour", "ramp")
+    img = p.canvas()
+    h, w = img.shape[:2]
+    row = img[h // 2 + 40, w // 2 - 200:w // 2 + 200]  # across the sheet, off the crease lines
+    colours = np.unique(row, axis=0)
+    assert len(colours) > 60, len(colours)  # a flat colour per face would give at most 4
+    # blue (low) on the left to red (high) on the right, as the ramp
+    assert row[0, 2] > 200 and row[0, 0] < 60 and row[-1, 0] > 200 and row[-1, 2] < 60, (row[0], row[-1])
+    assert p.errors == [] and p.blocked == []
+    p.close()
