@@ -544,3 +544,48 @@ def test_a_node_pulled_with_the_mouse_follows_it_and_png_export_downloads(live):
     png = Path(download.value.path()).read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5_000
     assert live.errors == [] and live.outside == []
+
+
+def test_another_host_is_bound_only_when_asked_and_with_a_warning():
+    env = dict(os.environ, PYTHONPATH=str(ROOT), BROWSER="false")
+    # 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning, then the bind's clear error
+    out = subprocess.run([sys.executable, "-m", "barhinge", "serve", str(VERTEX), "--no-open", "--host", "192.0.2.1"],
+                         cwd=ROOT, capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 2 and out.stdout == "", out
+    assert "warning: listening on 192.0.2.1: other machines can reach this server" in out.stderr, out.stderr
+    assert "error: cannot listen on 192.0.2.1" in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_the_page_sets_the_preset_parameters_damping_and_contact(live, server):
+    def change(sel, value):  # as a user types a value and leaves the field
+        live.page.locator(sel).fill(str(value))
+        live.page.locator(sel).dispatch_event("change")
+
+    def until(ok, timeout=30.0):
+        t0 = time.time()
+        while not ok():
+            assert time.time() - t0 < timeout
+            time.sleep(0.05)
+
+    live.page.locator("#p-damping").fill("0.6")
+    live.page.locator("#p-crease").fill("1.5")  # leaving the damping field: its change event
+    # leaving the crease field (its change sends the preset, and the status reads "folding") by a
+    # click on the checkbox: the click lands, the controls did not move under it
+    live.page.locator("#p-contact").check()
+    stiffness = lambda: server.session.model.scene.stiffness  # noqa: E731
+    until(lambda: stiffness().damping == 0.6 and stiffness().crease == 1.5)
+    thickness = float(live.page.locator("#p-thickness").input_value())
+    assert thickness > 0
+    until(lambda: server.session.model.contact is not None
+          and server.session.model.scene.thickness == pytest.approx(thickness))
+    assert stiffness().damping == 0.6  # contact on keeps the preset's parameters
+    wait(live.page, "barhingeViewer.V.certificate !== null", 60)  # it settles with contact on
+    # a value the preset refuses: the project's error in the page; the settings before are kept
+    change("#p-axial", 0)
+    wait(live.page, "barhingeLive.errors.length > 0")
+    assert "axial" in live.page.locator("#live-error").inner_text()
+    assert stiffness().damping == 0.6 and stiffness().axial == 20.0
+    change("#p-axial", 20)
+    live.page.locator("#p-contact").uncheck()
+    until(lambda: server.session.model.contact is None)
+    assert live.errors == [] and live.outside == []

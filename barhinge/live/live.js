@@ -17,15 +17,16 @@
   panel.style.display = "block";
   const num = (id, label, value, step) => "<label>" + label + " <input id='" + id + "' type='number' step='" + step +
     "' value='" + value + "' style='width:6em'></label>";
+  // status and messages first: the panel is anchored at the bottom, so their changes move no control
   panel.innerHTML = "<b>live fold</b> <span id='live-status'>connecting</span>" +
+    "<div class='error' id='live-error'></div>" +
     num("p-crease", "crease stiffness", 0.7, 0.1) + num("p-facet", "facet stiffness", 0.7, 0.1) +
     num("p-axial", "axial stiffness", 20, 1) + num("p-damping", "damping ratio", 0.45, 0.05) +
     "<label><input id='p-contact' type='checkbox'> contact, thickness " +
     "<input id='p-thickness' type='number' step='any' value='0.01' style='width:5em'></label>" +
     "<div>export: " + ["fold", "obj", "stl", "html"].map(f =>
       "<a href='/export?format=" + f + "&" + q + "' download>" + f.toUpperCase() + "</a>").join(" ") +
-    " <a href='#' id='png'>PNG</a></div><div>drop a .fold or .svg file to fold it</div>" +
-    "<div class='error' id='live-error'></div>";
+    " <a href='#' id='png'>PNG</a></div><div>drop a .fold or .svg file to fold it</div>";
   const status = t => { $("live-status").textContent = t; };
   function showError(text) { $("live-error").textContent = text; stats.errors.push(text); }
 
