@@ -196,6 +196,21 @@ def test_one_bad_message_never_stops_the_socket(server):
 
     assert _run(other_origin()) == 403
 
+    async def too_long():  # a message past the bound closes its socket; the next socket is served
+        async with aiohttp.ClientSession() as http:
+            ws_url = f"ws://127.0.0.1:{server.port}/ws?token={server.token}"
+            async with http.ws_connect(ws_url, origin=server.origin) as ws:
+                await ws.receive(timeout=30)
+                await ws.send_str("x" * (MAX_MESSAGE + 1))
+                while (msg := await ws.receive(timeout=30)).type not in (aiohttp.WSMsgType.CLOSE,
+                                                                         aiohttp.WSMsgType.CLOSED):
+                    pass
+                code = ws.close_code
+            async with http.ws_connect(ws_url, origin=server.origin) as ws:
+                return code, json.loads((await ws.receive(timeout=30)).data)["type"]
+
+    assert _run(too_long()) == (1009, "pattern")  # 1009: message too big
+
 
 async def _frames_until(ws, stop, timeout=30.0, ack=True):
     """Read the socket until ``stop(frames, certificates)``: the frames ``(seq, percent, x)`` and certificates.
@@ -534,7 +549,8 @@ def test_a_node_pulled_with_the_mouse_follows_it_and_png_export_downloads(live):
         time.sleep(0.05)
     time.sleep(1.0)
     moved = np.linalg.norm(live.positions()[node] - x0[node])
-    mouse.up()
+    mouse.up()  # let go: the node is free again, the sheet settles and is certified
+    wait(live.page, "barhingeViewer.V.certificate !== null", 60)
     scale = live.page.evaluate("barhingeViewer.viewOf(document.getElementById('gl').width, "
                                "document.getElementById('gl').height).s")  # device pixels per pattern unit
     dpr = live.page.evaluate("window.devicePixelRatio || 1")

@@ -253,6 +253,8 @@ def test_a_self_intersecting_fold_is_not_shown_green_and_its_crossings_are_count
     assert f"crossing pairs\t{result.certificate.self_intersections}" in text.replace(" \t", "\t"), text
     colour = p.page.locator("#certificate .status").evaluate("e => getComputedStyle(e).color")
     assert colour != "rgb(26, 127, 55)", colour  # the green of "converged"
+    for sel in (".crossings", ".invalid"):  # the crossing pairs and the validity line in red
+        assert p.page.locator(f"#certificate td{sel}").evaluate("e => getComputedStyle(e).color") == "rgb(204, 17, 17)"
     assert p.errors == [] and p.blocked == []
     p.close()
 
