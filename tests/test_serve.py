@@ -585,11 +585,12 @@ def test_the_page_sets_the_preset_parameters_damping_and_contact(live, server):
 
     live.page.locator("#p-damping").fill("0.6")
     live.page.locator("#p-crease").fill("1.5")  # leaving the damping field: its change event
+    live.page.locator("#p-face").fill("0.3")
     # leaving the crease field (its change sends the preset, and the status reads "folding") by a
     # click on the checkbox: the click lands, the controls did not move under it
     live.page.locator("#p-contact").check()
     stiffness = lambda: server.session.model.scene.stiffness  # noqa: E731
-    until(lambda: stiffness().damping == 0.6 and stiffness().crease == 1.5)
+    until(lambda: stiffness().damping == 0.6 and stiffness().crease == 1.5 and stiffness().face == 0.3)
     thickness = float(live.page.locator("#p-thickness").input_value())
     assert thickness > 0
     until(lambda: server.session.model.contact is not None

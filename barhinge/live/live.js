@@ -21,7 +21,8 @@
   panel.innerHTML = "<b>live fold</b> <span id='live-status'>connecting</span>" +
     "<div class='error' id='live-error'></div>" +
     num("p-crease", "crease stiffness", 0.7, 0.1) + num("p-facet", "facet stiffness", 0.7, 0.1) +
-    num("p-axial", "axial stiffness", 20, 1) + num("p-damping", "damping ratio", 0.45, 0.05) +
+    num("p-axial", "axial stiffness", 20, 1) + num("p-face", "face stiffness", 0.2, 0.05) +
+    num("p-damping", "damping ratio", 0.45, 0.05) +
     "<label><input id='p-contact' type='checkbox'> contact, thickness " +
     "<input id='p-thickness' type='number' step='any' value='0.01' style='width:5em'></label>" +
     "<div>export: " + ["fold", "obj", "stl", "html"].map(f =>
@@ -90,8 +91,9 @@
     send({ type: "percent", value: percent });
   });
   const preset = () => send({ type: "preset", params: { crease: +$("p-crease").value, facet: +$("p-facet").value,
-                                                       axial: +$("p-axial").value, damping: +$("p-damping").value } });
-  for (const id of ["p-crease", "p-facet", "p-axial", "p-damping"]) $(id).addEventListener("change", preset);
+                                                       axial: +$("p-axial").value, face: +$("p-face").value,
+                                                       damping: +$("p-damping").value } });
+  for (const id of ["p-crease", "p-facet", "p-axial", "p-face", "p-damping"]) $(id).addEventListener("change", preset);
   const contact = () => send({ type: "contact", on: $("p-contact").checked, thickness: +$("p-thickness").value });
   $("p-contact").addEventListener("change", contact);
   $("p-thickness").addEventListener("change", () => { if ($("p-contact").checked) contact(); });
