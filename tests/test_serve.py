@@ -421,15 +421,25 @@ def test_a_dropped_file_refolds_and_a_bad_file_shows_the_error(live, server):
     assert status == 200 and b"flappingBird.svg" in body
 
 
-def test_cli_prints_the_url_first_and_starts_no_browser():
-    env = dict(os.environ, PYTHONPATH=str(ROOT), BROWSER="false")
-    proc = subprocess.Popen([sys.executable, "-m", "barhinge", "serve", str(VERTEX), "--no-open"], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+@pytest.mark.parametrize("no_open", [True, False])
+def test_cli_prints_the_url_first_and_starts_no_browser(tmp_path, no_open):
+    marker = tmp_path / "opened"
+    # the "browser" that webbrowser starts (BROWSER): it writes the URL it was given to `marker`
+    browser = f"{sys.executable} -c \"import sys; open(sys.argv[1], 'w').write(sys.argv[2])\" {marker} %s"
+    env = dict(os.environ, PYTHONPATH=str(ROOT), BROWSER=browser)
+    proc = subprocess.Popen([sys.executable, "-m", "barhinge", "serve", str(VERTEX)] + ["--no-open"] * no_open,
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         line = proc.stdout.readline().strip()
         assert line.startswith("http://127.0.0.1:") and "/?token=" in line, line
         assert _get(line)[0] == 200
         assert _get(line.split("?")[0])[0] == 403
+        t0 = time.time()
+        while not no_open and not marker.exists() and time.time() - t0 < 20:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        # with --no-open no browser was started; without, the page's URL (token included) was opened
+        assert (not marker.exists()) if no_open else marker.read_text() == line
     finally:
         proc.terminate()
         proc.wait(30)
