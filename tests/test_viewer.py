@@ -166,6 +166,13 @@ def test_colour_switch_changes_the_legend(page):
     assert "bar strain" in strain and "%" in strain and strain != before
     hi = float(re.findall(r"([\d.eE+-]+) %", strain)[-1])
     assert hi > 0
+    # one strain measure, one unit: the certificate's max |bar strain| is the map's largest value on
+    # the frame shown (one byte per vertex over the map's range), both in percent
+    cert = page.page.locator("#certificate").inner_text()
+    shown = float(re.search(r"max \|bar strain\|\s*([\d.eE+-]+) %", cert).group(1))
+    top, span = page.page.evaluate("""() => { const V = barhingeViewer.V, m = V.maps.bar_strain;
+        return [Math.max(...V.values.bar_strain) * m.scale, (m.hi - m.lo) * m.scale]; }""")
+    assert abs(shown - top) <= span / 255 + 5e-3 * shown, (shown, top, span)
     after = page.canvas()
     assert np.abs(after - img).max(axis=2).astype(bool).mean() > 0.02  # the faces took the colour map
     page.page.select_option("#colour", "fold_angle_error_deg")
