@@ -616,3 +616,29 @@ def test_the_page_sets_the_preset_parameters_damping_and_contact(live, server):
     live.page.locator("#p-contact").uncheck()
     until(lambda: server.session.model.contact is None)
     assert live.errors == [] and live.outside == []
+
+
+def test_bound_to_every_interface_the_page_works_from_any_address_and_other_origins_are_refused():
+    from aiohttp import web
+    from aiohttp.test_utils import make_mocked_request
+
+    mesh = bh.triangulate(bh.load(VERTEX))
+
+    async def ok(request):
+        return web.Response(text="ok")
+
+    def status(server, origin, host):  # the guard's answer to a socket opened by a page at `host`
+        req = make_mocked_request("GET", f"/ws?token={server.token}", headers={"Host": host, "Origin": origin})
+
+        async def guard():
+            return (await server._guard(req, ok)).status
+
+        return _run(guard())
+
+    every = LiveServer(mesh, host="0.0.0.0", port=8765)  # not started: the guard alone
+    assert status(every, "http://192.168.1.5:8765", "192.168.1.5:8765") == 200  # the page opened by a LAN address
+    assert status(every, "http://127.0.0.1:8765", "127.0.0.1:8765") == 200
+    assert status(every, "http://evil.example", "192.168.1.5:8765") == 403
+    loopback = LiveServer(mesh, port=8765)
+    assert status(loopback, "http://127.0.0.1:8765", "127.0.0.1:8765") == 200
+    assert status(loopback, "http://192.168.1.5:8765", "192.168.1.5:8765") == 403  # loopback: its own origin only

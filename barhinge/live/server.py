@@ -7,7 +7,11 @@ Security of a server on the user's machine:
   bits from `secrets`) compared in constant time, else 403;
 * a request with an ``Origin`` header (every browser's websocket and
   ``fetch``) from anywhere but this server's own origin is refused (403):
-  another site open in the same browser can neither drive nor read it;
+  another site open in the same browser can neither drive nor read it.
+  Bound to every interface (``0.0.0.0``, ``::``, as the user asked), the page
+  may be opened by any of the machine's addresses: the origin the request's
+  ``Host`` names is this server's then (a rebound name would still lack
+  the token);
 * a websocket message is at most `barhinge.live.protocol.MAX_MESSAGE` bytes,
   a dropped file at most `barhinge.live.protocol.MAX_UPLOAD`; a bad message
   or file is answered with the project's error, and the server goes on.
@@ -40,6 +44,8 @@ EXPORTS = {"fold": (".fold", "application/json"), "obj": (".obj", "text/plain"),
            "stl": (".stl", "application/octet-stream"), "html": (".html", "text/html")}
 #: pattern files the page may drop
 DROP_SUFFIXES = (".fold", ".svg")
+#: hosts that bind every interface (the page may then be opened by any address of the machine)
+WILDCARD_HOSTS = ("0.0.0.0", "::", "")
 
 
 def live_data(mesh, title: str) -> dict:
@@ -121,7 +127,10 @@ class LiveServer:
             return web.Response(status=403, text="barhinge serve: this request lacks the session's token "
                                                  "(open the URL that barhinge serve printed)")
         origin = request.headers.get("Origin")
-        if origin is not None and origin not in (self.origin, f"http://localhost:{self.port}"):
+        allowed = (self.origin, f"http://localhost:{self.port}")
+        if self.host in WILDCARD_HOSTS:
+            allowed += (f"http://{request.host}",)
+        if origin is not None and origin not in allowed:
             return web.Response(status=403, text=f"barhinge serve: requests from {origin} are refused")
         return await handler(request)
 
