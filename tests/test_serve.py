@@ -187,6 +187,122 @@ def test_one_bad_message_never_stops_the_socket(server):
 
     assert _run(no_token()) == 403
 
+    async def other_origin():  # a page of another site, token or not: its socket is refused
+        async with aiohttp.ClientSession() as http:
+            with pytest.raises(aiohttp.WSServerHandshakeError) as exc:
+                await http.ws_connect(f"ws://127.0.0.1:{server.port}/ws?token={server.token}",
+                                      origin="http://evil.example")
+            return exc.value.status
+
+    assert _run(other_origin()) == 403
+
+    async def too_long():  # a message past the bound closes its socket; the next socket is served
+        async with aiohttp.ClientSession() as http:
+            ws_url = f"ws://127.0.0.1:{server.port}/ws?token={server.token}"
+            async with http.ws_connect(ws_url, origin=server.origin) as ws:
+                await ws.receive(timeout=30)
+                await ws.send_str("x" * (MAX_MESSAGE + 1))
+                while (msg := await ws.receive(timeout=30)).type not in (aiohttp.WSMsgType.CLOSE,
+                                                                         aiohttp.WSMsgType.CLOSED):
+                    pass
+                code = ws.close_code
+            async with http.ws_connect(ws_url, origin=server.origin) as ws:
+                return code, json.loads((await ws.receive(timeout=30)).data)["type"]
+
+    assert _run(too_long()) == (1009, "pattern")  # 1009: message too big
+
+
+async def _frames_until(ws, stop, timeout=30.0, ack=True):
+    """Read the socket until ``stop(frames, certificates)``: the frames ``(seq, percent, x)`` and certificates.
+
+    Each frame is acknowledged as drawn (``ack``), as the page does.
+    """
+    import aiohttp
+
+    frames, certificates, t0 = [], [], time.time()
+    while not stop(frames, certificates):
+        assert time.time() - t0 < timeout, (len(frames), len(certificates))
+        msg = await ws.receive(timeout=timeout)
+        if msg.type == aiohttp.WSMsgType.BINARY:
+            seq, p, x, _ = decode_frame(msg.data)
+            frames.append((seq, p, x.astype(float)))
+            if ack:
+                await ws.send_str(json.dumps({"type": "drawn", "seq": seq}))
+        elif msg.type == aiohttp.WSMsgType.TEXT and json.loads(msg.data)["type"] == "certificate":
+            certificates.append(json.loads(msg.data)["certificate"])
+    return frames, certificates
+
+
+def test_a_slow_page_gets_the_newest_state_and_the_ones_between_are_dropped(server):
+    import aiohttp
+
+    async def slow():
+        async with aiohttp.ClientSession() as http:
+            ws_url = f"ws://127.0.0.1:{server.port}/ws?token={server.token}"
+            async with http.ws_connect(ws_url, origin=server.origin) as ws:
+                assert json.loads((await ws.receive(timeout=30)).data)["type"] == "pattern"
+                target = 0.9 if server.session.percent < 0.5 else 0.1  # the sheet moves for a while
+                await ws.send_str(json.dumps({"type": "percent", "value": target}))
+                # a page that does not draw: one frame sent, then nothing until it says "drawn"
+                first, _ = await _frames_until(ws, lambda f, c: len(f) == 1, ack=False)
+                late = []
+                try:
+                    late, _ = await _frames_until(ws, lambda f, c: len(f) == 1, timeout=0.8, ack=False)
+                except (AssertionError, asyncio.TimeoutError):
+                    pass
+                states = server.session.seq  # the states the solver made meanwhile
+                await ws.send_str(json.dumps({"type": "drawn", "seq": first[0][0]}))
+                (seq, p, _), = (await _frames_until(ws, lambda f, c: len(f) == 1, ack=False))[0]
+                return first[0][0], late, states, seq, p, target
+
+    first, late, states, seq, p, target = _run(slow())
+    assert late == []  # nothing queued behind the frame not yet drawn
+    # the solver went on (states first + 1 .. states); the page then gets the newest, the ones between
+    # were dropped, not queued
+    assert states - first >= 2 and seq >= states and p == pytest.approx(target)
+
+
+def test_a_slider_move_retargets_the_running_solve_without_restarting_it(tmp_path):
+    from barhinge.live.session import Session
+
+    frames, events = [], []
+
+    def publish(kind, payload):
+        events.append(kind)
+        if kind == "frame":
+            frames.append(decode_frame(payload))
+
+    def until(ok, timeout=60.0):
+        t0 = time.time()
+        while not ok():
+            assert time.time() - t0 < timeout, events[-5:]
+            time.sleep(0.01)
+
+    # a sheet of 625 nodes: it takes some frames to fold (a small one folds within a frame or two)
+    s = Session(bh.triangulate(bh.patterns.miura(12, 12)), publish)
+    s.start()
+    try:
+        s.command({"type": "percent", "value": 0.9})
+        until(lambda: sum(p == pytest.approx(0.9) for _, p, _, _ in frames) >= 2)
+        state, steps = s.state, s.state.step
+        s.command({"type": "percent", "value": 0.3})  # the slider moves again while the sheet folds
+        until(lambda: "certificate" in events)
+        first = next(k for k, f in enumerate(frames) if f[1] == pytest.approx(0.3))
+        assert "certificate" not in events[:events.index("frame") + first]  # never settled at 90 %
+        last = frames[first - 1][2].astype(float)
+        assert _out_of_plane(last) > 1e-3 * np.ptp(last, axis=0).max()  # it was folding toward 90 %
+        # retargeted, not restarted: the same explicit state (velocities included) went on stepping
+        # (a chunk of ~12 ms is thousands of steps on this sheet, so positions alone cannot tell)
+        assert s.state is state and s.state.step > steps
+        assert frames[-1][1] == pytest.approx(0.3) and s.certificate.status == "converged"
+        # the export: the state shown, with the settled states as the FOLD file's frames
+        bh.save(s.export().result(60), tmp_path / "live.fold")
+        fold = json.loads((tmp_path / "live.fold").read_text(encoding="utf-8"))
+        assert len(fold["vertices_coords"]) == s.mesh.n_vertices
+        assert 1 + len(fold.get("file_frames", [])) >= len(s.frames) == 1, sorted(fold)
+    finally:
+        s.stop()
+
 
 # ------------------------------------------------------------------ the page in a browser
 @pytest.fixture(scope="module")
@@ -305,15 +421,25 @@ def test_a_dropped_file_refolds_and_a_bad_file_shows_the_error(live, server):
     assert status == 200 and b"flappingBird.svg" in body
 
 
-def test_cli_prints_the_url_first_and_starts_no_browser():
-    env = dict(os.environ, PYTHONPATH=str(ROOT), BROWSER="false")
-    proc = subprocess.Popen([sys.executable, "-m", "barhinge", "serve", str(VERTEX), "--no-open"], cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+@pytest.mark.parametrize("no_open", [True, False])
+def test_cli_prints_the_url_first_and_starts_no_browser(tmp_path, no_open):
+    marker = tmp_path / "opened"
+    # the "browser" that webbrowser starts (BROWSER): it writes the URL it was given to `marker`
+    browser = f"{sys.executable} -c \"import sys; open(sys.argv[1], 'w').write(sys.argv[2])\" {marker} %s"
+    env = dict(os.environ, PYTHONPATH=str(ROOT), BROWSER=browser)
+    proc = subprocess.Popen([sys.executable, "-m", "barhinge", "serve", str(VERTEX)] + ["--no-open"] * no_open,
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
     try:
         line = proc.stdout.readline().strip()
         assert line.startswith("http://127.0.0.1:") and "/?token=" in line, line
         assert _get(line)[0] == 200
         assert _get(line.split("?")[0])[0] == 403
+        t0 = time.time()
+        while not no_open and not marker.exists() and time.time() - t0 < 20:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        # with --no-open no browser was started; without, the page's URL (token included) was opened
+        assert (not marker.exists()) if no_open else marker.read_text() == line
     finally:
         proc.terminate()
         proc.wait(30)
@@ -433,7 +559,8 @@ def test_a_node_pulled_with_the_mouse_follows_it_and_png_export_downloads(live):
         time.sleep(0.05)
     time.sleep(1.0)
     moved = np.linalg.norm(live.positions()[node] - x0[node])
-    mouse.up()
+    mouse.up()  # let go: the node is free again, the sheet settles and is certified
+    wait(live.page, "barhingeViewer.V.certificate !== null", 60)
     scale = live.page.evaluate("barhingeViewer.viewOf(document.getElementById('gl').width, "
                                "document.getElementById('gl').height).s")  # device pixels per pattern unit
     dpr = live.page.evaluate("window.devicePixelRatio || 1")
@@ -443,3 +570,75 @@ def test_a_node_pulled_with_the_mouse_follows_it_and_png_export_downloads(live):
     png = Path(download.value.path()).read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5_000
     assert live.errors == [] and live.outside == []
+
+
+def test_another_host_is_bound_only_when_asked_and_with_a_warning():
+    env = dict(os.environ, PYTHONPATH=str(ROOT), BROWSER="false")
+    # 192.0.2.1 (TEST-NET-1) is no address of this machine: the warning, then the bind's clear error
+    out = subprocess.run([sys.executable, "-m", "barhinge", "serve", str(VERTEX), "--no-open", "--host", "192.0.2.1"],
+                         cwd=ROOT, capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 2 and out.stdout == "", out
+    assert "warning: listening on 192.0.2.1: other machines can reach this server" in out.stderr, out.stderr
+    assert "error: cannot listen on 192.0.2.1" in out.stderr and "Traceback" not in out.stderr, out.stderr
+
+
+def test_the_page_sets_the_preset_parameters_damping_and_contact(live, server):
+    def change(sel, value):  # as a user types a value and leaves the field
+        live.page.locator(sel).fill(str(value))
+        live.page.locator(sel).dispatch_event("change")
+
+    def until(ok, timeout=30.0):
+        t0 = time.time()
+        while not ok():
+            assert time.time() - t0 < timeout
+            time.sleep(0.05)
+
+    live.page.locator("#p-damping").fill("0.6")
+    live.page.locator("#p-crease").fill("1.5")  # leaving the damping field: its change event
+    live.page.locator("#p-face").fill("0.3")
+    # leaving the crease field (its change sends the preset, and the status reads "folding") by a
+    # click on the checkbox: the click lands, the controls did not move under it
+    live.page.locator("#p-contact").check()
+    stiffness = lambda: server.session.model.scene.stiffness  # noqa: E731
+    until(lambda: stiffness().damping == 0.6 and stiffness().crease == 1.5 and stiffness().face == 0.3)
+    thickness = float(live.page.locator("#p-thickness").input_value())
+    assert thickness > 0
+    until(lambda: server.session.model.contact is not None
+          and server.session.model.scene.thickness == pytest.approx(thickness))
+    assert stiffness().damping == 0.6  # contact on keeps the preset's parameters
+    wait(live.page, "barhingeViewer.V.certificate !== null", 60)  # it settles with contact on
+    # a value the preset refuses: the project's error in the page; the settings before are kept
+    change("#p-axial", 0)
+    wait(live.page, "barhingeLive.errors.length > 0")
+    assert "axial" in live.page.locator("#live-error").inner_text()
+    assert stiffness().damping == 0.6 and stiffness().axial == 20.0
+    change("#p-axial", 20)
+    live.page.locator("#p-contact").uncheck()
+    until(lambda: server.session.model.contact is None)
+    assert live.errors == [] and live.outside == []
+
+
+def test_bound_to_every_interface_the_page_works_from_any_address_and_other_origins_are_refused():
+    from aiohttp import web
+    from aiohttp.test_utils import make_mocked_request
+
+    mesh = bh.triangulate(bh.load(VERTEX))
+
+    async def ok(request):
+        return web.Response(text="ok")
+
+    def status(server, origin, host):  # the guard's answer to a socket opened by a page at `host`
+        req = make_mocked_request("GET", f"/ws?token={server.token}", headers={"Host": host, "Origin": origin})
+
+        async def guard():
+            return (await server._guard(req, ok)).status
+
+        return _run(guard())
+
+    every = LiveServer(mesh, host="0.0.0.0", port=8765)  # not started: the guard alone
+    assert status(every, "http://192.168.1.5:8765", "192.168.1.5:8765") == 200  # the page opened by a LAN address
+    assert status(every, "http://127.0.0.1:8765", "127.0.0.1:8765") == 200
+    assert status(every, "http://evil.example", "192.168.1.5:8765") == 403
+    loopback = LiveServer(mesh, port=8765)
+    assert status(loopback, "http://127.0.0.1:8765", "127.0.0.1:8765") == 200
+    assert status(loopback, "http://192.168.1.5:8765", "192.168.1.5:8765") == 403  # loopback: its own origin only
