@@ -28,7 +28,7 @@ from barhinge.linalg.rigid import components_of, minimal_supports
 from barhinge.model.bar_hinge import Model
 from barhinge.sensitivities import elements, refold
 
-#: Relative 2-norm error of the adjoint against the extrapolated differences (issue 28's goal).
+#: Relative 2-norm error of the adjoint against the extrapolated differences (the sensitivity goal).
 RTOL = 1e-5
 
 

@@ -21,7 +21,7 @@ from _creased_sheets import creased_union_jack
 from barhinge.errors import SensitivityError
 from barhinge.sensitivities import refold
 
-#: Relative error of the adjoint against the extrapolated differences (issue 28's goal).
+#: Relative error of the adjoint against the extrapolated differences (the sensitivity goal).
 RTOL = 1e-5
 #: The refolds' relative residual (module doc).
 REFOLD_TOL = 1e-11

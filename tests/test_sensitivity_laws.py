@@ -22,7 +22,7 @@ from barhinge.model.bar_hinge import Model
 from barhinge.sensitivities import elements, refold
 from barhinge.stiffness import laws
 
-#: Relative 2-norm error of the adjoint against the extrapolated differences (issue 28's goal).
+#: Relative 2-norm error of the adjoint against the extrapolated differences (the sensitivity goal).
 RTOL = 1e-5
 #: Enhanced-linear limits (MERLIN dihedral) that put creases folded past 1.6 rad on the tan branch.
 LIMITS = {"theta1": np.pi - 1.6, "theta2": np.pi + 1.6}

@@ -1,5 +1,5 @@
 """``barhinge.sensitivity(..., "vertices")`` with the contact term and through Origami
-Simulator's normalised frame, against re-folded equilibria (issue 28).
+Simulator's normalised frame, against re-folded equilibria.
 
 The reference is `barhinge.sensitivities.refold`'s: the flat sheet's coordinates are moved
 by +-h, the scene is re-folded by Newton from the base state (the normalised frame and the
@@ -23,7 +23,7 @@ import barhinge as bh
 from barhinge.errors import SensitivityError
 from barhinge.sensitivities import refold, rest_geometry
 
-#: Relative 2-norm error of the adjoint against the extrapolated differences (issue 28's goal).
+#: Relative 2-norm error of the adjoint against the extrapolated differences (the sensitivity goal).
 RTOL = 1e-5
 CONTACT_TERMS = ("bars", "fold_hinges", "facet_hinges", "faces", "contact")
 

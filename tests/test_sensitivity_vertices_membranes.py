@@ -1,4 +1,4 @@
-"""barhinge.sensitivity wrt "vertices" of scenes with the continuum membranes (issue 28).
+"""barhinge.sensitivity wrt "vertices" of scenes with the continuum membranes.
 
 The kernel `barhinge.terms.membranes.rest_partials` is checked against central differences of
 the membranes' own energy and contracted gradient in the rest nodes at fixed positions (the
@@ -7,7 +7,7 @@ refolded equilibria: every flat-sheet coordinate is moved by +-h and +-h/2, the 
 re-folded by Newton from the base state (`barhinge.sensitivities.refold.refold`, the reference
 of `refold.difference`) and the quantities measured on the same refolds; the central
 differences are Richardson-combined as in `refold.difference`.  The error is the 2-norm over
-the whole (n, 2) derivative, relative; RTOL is issue 28's goal.
+the whole (n, 2) derivative, relative; RTOL is the sensitivity goal.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from barhinge.sensitivities import refold
 from barhinge.sensitivities.quantities import resolve
 from barhinge.terms import membranes
 
-#: Relative error of the adjoint against the extrapolated refolds (issue 28's goal).
+#: Relative error of the adjoint against the extrapolated refolds (the sensitivity goal).
 RTOL = 1e-5
 MATERIAL = bh.PhysicalStiffness(E=10.0, nu=0.3, t=0.05, crease_length_scale=1.0, panels="continuum")
 

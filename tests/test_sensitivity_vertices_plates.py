@@ -26,7 +26,7 @@ from barhinge.sensitivities import rest_geometry_plates as rg
 from barhinge.terms import plates as pl
 
 D, NU = 1.3, 0.3
-#: Relative error goal of issue 28.
+#: Relative error goal of the sensitivities.
 RTOL = 1e-5
 ARRAYS = ("stencil", "coef", "const", "moduli", "area", "k0")
 
