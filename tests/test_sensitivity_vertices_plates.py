@@ -176,6 +176,21 @@ def _sheet(cells, crease_x, held_x):
                     loads={int(i): (0.0, 0.0, 2e-5) for i in right}), np.flatnonzero(on)
 
 
+def _check_random_directions(res, quantities, seed):
+    """``bh.sensitivity(res, q, "vertices")`` of each quantity against refolds (h = 1e-3, Newton
+    to 1e-10) along two seeded random unit directions, to `RTOL` relative."""
+    rng = np.random.default_rng(seed)
+    for q in quantities:
+        d = bh.sensitivity(res, q, "vertices")["vertices"]
+        assert d.shape == res.scene.mesh.vertices.shape
+        dirs = rng.standard_normal((2,) + d.shape)
+        dirs /= np.linalg.norm(dirs.reshape(2, -1), axis=1)[:, None, None]
+        ours = [float(np.sum(d * v)) for v in dirs]
+        ref = [refold.difference(res, q, "vertices", 1e-3, v, tol=1e-10)[0] for v in dirs]
+        err = _rel(np.array(ours), np.array(ref))
+        assert err <= RTOL, f"vertices of {q}: relative error {err:.3g} ({ours} vs {ref})"
+
+
 def test_vertices_of_a_clamped_plate_sheet_match_refolds():
     """4 x 4 cells, crease at x = 1/2, the two left columns of nodes held.  Newton's floor on
     this sheet is above 1e-11 (measured 3.0e-11), so the refolds go to 1e-10; at h = 1e-3
@@ -186,16 +201,7 @@ def test_vertices_of_a_clamped_plate_sheet_match_refolds():
     scene, crease = _sheet(4, 0.5, 0.3)
     res = bh.fold(scene, solver="newton", tol=1e-12)
     assert res.converged and res.certificate.stability == "stable"
-    rng = np.random.default_rng(5)
-    for q in ("compliance", ("fold_angle", int(crease[0])), "energy"):
-        d = bh.sensitivity(res, q, "vertices")["vertices"]
-        assert d.shape == scene.mesh.vertices.shape
-        dirs = rng.standard_normal((2,) + d.shape)
-        dirs /= np.linalg.norm(dirs.reshape(2, -1), axis=1)[:, None, None]
-        ours = [float(np.sum(d * v)) for v in dirs]
-        ref = [refold.difference(res, q, "vertices", 1e-3, v, tol=1e-10)[0] for v in dirs]
-        err = _rel(np.array(ours), np.array(ref))
-        assert err <= RTOL, f"vertices of {q}: relative error {err:.3g} ({ours} vs {ref})"
+    _check_random_directions(res, ("compliance", ("fold_angle", int(crease[0])), "energy"), seed=5)
 
 
 def test_a_one_cell_wide_panel_is_refused_naming_the_face():
@@ -217,12 +223,4 @@ def test_vertices_of_the_whole_continuum_sheet_match_refolds():
     assert {"membranes", "panel_bending"} <= set(scene.terms)
     res = bh.fold(scene, solver="newton", tol=1e-12)
     assert res.converged and res.certificate.stability == "stable"
-    rng = np.random.default_rng(7)
-    for q in ("compliance", "energy"):
-        d = bh.sensitivity(res, q, "vertices")["vertices"]
-        dirs = rng.standard_normal((2,) + d.shape)
-        dirs /= np.linalg.norm(dirs.reshape(2, -1), axis=1)[:, None, None]
-        ours = [float(np.sum(d * v)) for v in dirs]
-        ref = [refold.difference(res, q, "vertices", 1e-3, v, tol=1e-10)[0] for v in dirs]
-        err = _rel(np.array(ours), np.array(ref))
-        assert err <= RTOL, f"vertices of {q}: relative error {err:.3g} ({ours} vs {ref})"
+    _check_random_directions(res, ("compliance", "energy"), seed=7)
